@@ -1,0 +1,68 @@
+"""The agent registry. ``make_agent(name, env, seed, params)`` builds any registered agent.
+
+Each entry's ``meta["spaces"]`` says which action spaces it supports ("discrete", "box").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from fml.agents.random import RandomAgent, RandomConfig
+from fml.registry import Registry, UnknownNameError
+
+AGENTS: Registry = Registry("agent")
+"""Every agent, by name."""
+
+AGENTS.register(
+    "random",
+    lambda env, rng, config: RandomAgent(env, rng, config),
+    RandomConfig,
+    "uniform random actions; no learning",
+    spaces=("discrete", "box"),
+)
+
+
+def space_kind(space: gym.Space) -> str:
+    """``"discrete"`` or ``"box"`` for an action space."""
+    if isinstance(space, gym.spaces.Discrete):
+        return "discrete"
+    if isinstance(space, gym.spaces.Box):
+        return "box"
+    raise TypeError(f"unsupported action space {space!r}")
+
+
+def check_agent_for(name: str, action_space: gym.Space) -> None:
+    """Raise if agent ``name`` cannot act in ``action_space``."""
+    entry = AGENTS.get(name)
+    kind = space_kind(action_space)
+    if kind not in entry.meta.get("spaces", ()):
+        raise UnknownNameError(
+            f"agent {name!r} supports {list(entry.meta['spaces'])} action spaces, "
+            f"not {kind} ({action_space})"
+        )
+
+
+def make_agent(
+    name: str,
+    env: gym.Env,
+    seed: int | np.random.Generator,
+    params: Mapping[str, Any] | Any | None = None,
+):
+    """Build agent ``name`` on ``env``; ``params`` is a dict of overrides or a ready config."""
+    entry = AGENTS.get(name)
+    check_agent_for(name, env.action_space)
+    config = params if isinstance(params, entry.config_cls) else entry.make_config(params)
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    return entry.factory(env, rng, config)
+
+
+def _register_builtin() -> None:
+    # Import for the side effect of registration; kept at the bottom to avoid import cycles.
+    from fml.agents import dfm  # noqa: F401
+
+
+_register_builtin()

@@ -1,0 +1,199 @@
+"""The forward model learning agent (DFM): a decomposed forward model plus a planner.
+
+Faithful to the original study by default: a decomposed *differential* model of fully grown
+decision trees over ``[s(t-1), s(t), a(t-1), a(t)]``, refit from scratch on all data every 100 steps
+and at every episode end, and a single-generation RHEA (horizon 40, 100 candidates, mutation 0.7,
+discount 0.9). The agent acts uniformly at random until the model's first fit, then plans every
+step and takes the first action of the chosen plan.
+
+Parameters are flat (``--set horizon=20 --set memory=3``): each key goes to the agent
+(:class:`DFMConfig`), the model (:class:`~fml.models.ModelConfig`) or the chosen planner's config,
+whichever has it; a key none of them has is an error naming it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import gymnasium as gym
+import numpy as np
+
+from fml.agents.base import StepAgent
+from fml.models import DecomposedForwardModel, ModelConfig
+from fml.planners import PLANNERS
+from fml.settings import ConfigError, apply_overrides, unknown_key_error
+from fml.types import History, Plan
+
+
+@dataclass(frozen=True)
+class DFMConfig:
+    """Hyperparameters of the DFM agent (defaults: the original study's)."""
+
+    planner: str = "rhea"
+    """Registry name of the planner."""
+    refit: Literal["fixed", "growing"] = "fixed"
+    """Refit schedule: every ``refit_interval`` steps, or an interval growing with the data."""
+    refit_interval: int = 100
+    """Steps between refits (the minimum interval for ``refit="growing"``)."""
+    refit_growth: float = 0.1
+    """For ``refit="growing"``: refit once the new rows reach this fraction of all rows."""
+    refit_on_episode_end: bool = True
+    """Also refit at every episode end (the original did)."""
+    model: ModelConfig = field(default_factory=ModelConfig)
+    """The forward model's hyperparameters (set its fields by name, e.g. ``memory=3``)."""
+    planner_config: Any = None
+    """The planner's hyperparameters (set its fields by name, e.g. ``horizon=20``)."""
+
+    def __post_init__(self) -> None:
+        if self.refit_interval < 1:
+            raise ValueError(f"refit_interval must be >= 1, got {self.refit_interval}")
+        if self.refit_growth < 0:
+            raise ValueError(f"refit_growth must be >= 0, got {self.refit_growth}")
+        entry = PLANNERS.get(self.planner)
+        if self.planner_config is None:
+            object.__setattr__(self, "planner_config", entry.config_cls())
+        elif not isinstance(self.planner_config, entry.config_cls):
+            raise ValueError(
+                f"planner_config is a {type(self.planner_config).__name__}, "
+                f"planner {self.planner!r} needs {entry.config_cls.__name__}"
+            )
+
+
+_AGENT_KEYS = [
+    f.name for f in dataclasses.fields(DFMConfig) if f.name not in ("model", "planner_config")
+]
+_MODEL_KEYS = [f.name for f in dataclasses.fields(ModelConfig)]
+
+
+def configure(params: Mapping[str, Any]) -> DFMConfig:
+    """Split flat ``params`` between the agent, its model and its planner; build the config."""
+    params = dict(params)
+    planner = params.pop("planner", "rhea")
+    entry = PLANNERS.get(planner)
+    planner_keys = [f.name for f in dataclasses.fields(entry.config_cls)]
+    agent_p, model_p, planner_p = {}, {}, {}
+    for key, value in params.items():
+        if key in _AGENT_KEYS:
+            agent_p[key] = value
+        elif key in _MODEL_KEYS:
+            model_p[key] = value
+        elif key in planner_keys:
+            planner_p[key] = value
+        else:
+            raise unknown_key_error(key, _AGENT_KEYS + _MODEL_KEYS + planner_keys, "dfm")
+    try:
+        model = apply_overrides(ModelConfig(), model_p, where="dfm (model)")
+        planner_config = apply_overrides(entry.config_cls(), planner_p, where=f"dfm ({planner})")
+        return apply_overrides(
+            DFMConfig(planner=planner, model=model, planner_config=planner_config),
+            agent_p,
+            where="dfm",
+        )
+    except ValueError as exc:
+        if isinstance(exc, ConfigError):
+            raise
+        raise ConfigError(f"dfm: {exc}") from exc
+
+
+class ForwardModelAgent(StepAgent):
+    """Learns a decomposed forward model while acting, and plans every step with it.
+
+    After each decision, ``last_plan`` holds the planner's :class:`~fml.types.Plan` (chosen
+    actions, its predicted trajectory, the final population and scores) and ``last_history`` the
+    :class:`~fml.types.History` it planned from.
+    """
+
+    def __init__(self, env: gym.Env, rng: np.random.Generator, config: DFMConfig | None = None):
+        super().__init__(env, rng)
+        self.config = config or DFMConfig()
+        m = self.config.model.memory
+        self.model = DecomposedForwardModel(self.obs_dim, self.spec.act_dim, self.config.model, rng)
+        self.planner = PLANNERS.get(self.config.planner).factory(
+            self.spec, self.config.planner_config
+        )
+        self.memory = m
+        self._obs_hist = np.zeros((m, self.obs_dim))
+        self._act_hist = np.zeros((m - 1, self.spec.act_dim))
+        self._since_fit = 0
+        self.last_plan: Plan | None = None
+        self.last_history: History | None = None
+        self.plan_seconds = 0.0
+        self.decisions = 0
+        self.model_steps = 0
+
+    # -- history -------------------------------------------------------------------------------
+    def begin_episode(self, obs: np.ndarray) -> None:
+        self._obs_hist[:] = obs  # the first state stands in for the missing past
+        self._act_hist[:] = 0.0  # and the zero action for the missing past actions
+        self.planner.reset()
+
+    def history(self) -> History:
+        """The current conditioning window, batch 1."""
+        return History(self._obs_hist[None].copy(), self._act_hist[None].copy())
+
+    # -- acting ----------------------------------------------------------------------------------
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        if not self.model.is_fitted:
+            return self.spec.sample(self.rng, ())
+        t0 = time.perf_counter()
+        hist = self.history()
+        plan = self.planner.plan(self.model, hist, self.rng)
+        self.plan_seconds += time.perf_counter() - t0
+        self.decisions += 1
+        self.model_steps += plan.model_steps
+        self.last_plan, self.last_history = plan, hist
+        return np.asarray(plan.actions[0], dtype=np.float64)
+
+    def observe(self, obs, action, reward, next_obs, terminated, truncated) -> None:
+        ended = terminated or truncated
+        x = np.concatenate([self._obs_hist.ravel(), self._act_hist.ravel(), action])
+        self.model.add(x, obs, next_obs, reward, terminated, ended)
+        self._since_fit += 1
+        # slide the window
+        if self.memory > 1:
+            self._obs_hist[:-1] = self._obs_hist[1:]
+            self._act_hist[:-1] = self._act_hist[1:]
+            self._act_hist[-1] = action
+        self._obs_hist[-1] = next_obs
+        if self._refit_due(ended):
+            self.model.fit()
+            self._since_fit = 0
+
+    def _refit_due(self, ended: bool) -> bool:
+        c = self.config
+        if self._since_fit == 0:
+            return False
+        if ended and c.refit_on_episode_end:
+            return True
+        interval = c.refit_interval
+        if c.refit == "growing":
+            interval = max(interval, int(c.refit_growth * self.model.n))
+        return self._since_fit >= interval
+
+    def timings(self) -> dict[str, float]:
+        return {
+            "plan": self.plan_seconds,
+            "fit": self.model.fit_seconds,
+            "fits": float(self.model.n_fits),
+            "decisions": float(self.decisions),
+        }
+
+
+def _register() -> None:
+    from fml.agents import AGENTS
+
+    AGENTS.register(
+        "dfm",
+        lambda env, rng, config: ForwardModelAgent(env, rng, config),
+        DFMConfig,
+        "forward model learning: decomposed decision-tree model + RHEA (the paper's agent)",
+        configure=configure,
+        spaces=("discrete", "box"),
+    )
+
+
+_register()

@@ -1,0 +1,1 @@
+"""Analysis of episode tables: metrics, curves, model error. Reads tables, never agents."""

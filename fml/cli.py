@@ -1,0 +1,138 @@
+"""Command line: ``python -m fml envs | agents | train | reproduce``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from fml.envs import UnknownTaskError, task_listing
+from fml.registry import UnknownNameError
+from fml.settings import ConfigError, parse_assignments
+
+USER_ERRORS = (ConfigError, UnknownTaskError, UnknownNameError)
+
+
+def _cmd_envs(args: argparse.Namespace) -> int:
+    print("The study's tasks (any gymnasium id with a Box observation space works too):")
+    print(task_listing())
+    return 0
+
+
+def _print_fields(rows, indent: str = "    ") -> None:
+    for name, tp, default, doc in rows:
+        print(f"{indent}{name} ({tp}) = {default!r}")
+        if doc:
+            print(f"{indent}    {doc}")
+
+
+def _cmd_agents(args: argparse.Namespace) -> int:
+    from fml.agents import AGENTS
+    from fml.agents.dfm import DFMConfig
+    from fml.models import ModelConfig
+    from fml.planners import PLANNERS
+    from fml.settings import describe
+
+    for entry in AGENTS:
+        spaces = ", ".join(entry.meta.get("spaces", ()))
+        print(f"{entry.name}: {entry.description} [{spaces}]")
+        if entry.config_cls is DFMConfig:
+            rows = [r for r in describe(DFMConfig) if r[0] not in ("model", "planner_config")]
+            _print_fields(rows)
+            print("  model parameters:")
+            _print_fields(describe(ModelConfig))
+            for planner in PLANNERS:
+                print(f"  planner {planner.name!r} parameters ({planner.description}):")
+                _print_fields(describe(planner.config_cls))
+        else:
+            _print_fields(describe(entry.config_cls))
+    return 0
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from fml.analysis.metrics import last_n_mean
+    from fml.experiment.provenance import git_commit, package_versions
+    from fml.experiment.train import prepare, run
+
+    spec = prepare(args.agent, args.env, args.steps, args.seed, parse_assignments(args.set))
+    result = run(spec, progress=not args.quiet)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    result.episodes.to_csv(out / "episodes.csv", index=False)
+    meta = {
+        **spec.as_dict(),
+        "wall_seconds": result.wall_seconds,
+        "timings": result.timings,
+        "episodes": len(result.episodes),
+        "package_versions": package_versions(),
+        "git_commit": git_commit(),
+        "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
+    (out / "run.json").write_text(json.dumps(meta, indent=2, default=str) + "\n")
+    last10 = last_n_mean(result.episodes).iloc[0] if len(result.episodes) else float("nan")
+    split = ", ".join(
+        f"{k} {v:.1f}s" for k, v in result.timings.items() if k in ("plan", "fit", "env")
+    )
+    print(f"{len(result.episodes)} episodes in {result.wall_seconds:.1f}s ({split}); wrote {out}")
+    print(f"last10_mean={last10:.2f}")
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from fml.experiment.study import small_study
+
+    table, summary = small_study(
+        steps=args.steps, seeds=list(range(args.seeds)), progress=not args.quiet
+    )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out / "episodes.csv", index=False)
+    summary.to_csv(out / "summary.csv", index=False)
+    with pd.option_context("display.width", 120, "display.max_columns", 20):
+        print(summary.to_string(index=False))
+    print(f"wrote {out / 'episodes.csv'} and {out / 'summary.csv'}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m fml", description="Forward model learning for motion control: a study."
+    )
+    sub = p.add_subparsers(dest="command", required=True)
+    sub.add_parser("envs", help="list the study's tasks").set_defaults(func=_cmd_envs)
+    sub.add_parser("agents", help="list agents and their parameters").set_defaults(func=_cmd_agents)
+    t = sub.add_parser("train", help="train one agent on one task; write episodes.csv, run.json")
+    t.add_argument("--env", required=True, help="task name (python -m fml envs)")
+    t.add_argument("--agent", required=True, help="agent name (python -m fml agents)")
+    t.add_argument("--steps", type=int, required=True, help="environment-step budget")
+    t.add_argument("--seed", type=int, default=0, help="run seed (non-negative integer)")
+    t.add_argument("--out", default="runs/latest", help="output folder")
+    t.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="agent parameter (repeatable)"
+    )
+    t.add_argument("--quiet", action="store_true", help="no progress bar")
+    t.set_defaults(func=_cmd_train)
+    r = sub.add_parser("reproduce", help="run the small default study and print its table")
+    r.add_argument("--steps", type=int, default=3000, help="steps per run")
+    r.add_argument("--seeds", type=int, default=2, help="number of seeds (0..N-1)")
+    r.add_argument("--out", default="results/reproduce", help="output folder")
+    r.add_argument("--quiet", action="store_true")
+    r.set_defaults(func=_cmd_reproduce)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except USER_ERRORS as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

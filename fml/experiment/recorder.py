@@ -1,0 +1,91 @@
+"""The episode record: a gymnasium wrapper that every agent trains through.
+
+Putting the record (and the step budget) in a wrapper makes the protocol the same for every agent,
+our own and stable-baselines3's alike: the agent just steps its environment, and the wrapper
+
+- seeds the environment on its first ``reset`` with the run's seed,
+- counts steps and refuses a step past the budget (:class:`BudgetExhausted`),
+- records one row per finished episode, and the partial one the budget cuts,
+- times the environment's own ``step``/``reset``, and drives the run's progress bar.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import gymnasium as gym
+from tqdm.auto import tqdm
+
+
+class BudgetExhausted(RuntimeError):
+    """Raised by a step past the run's budget; the training protocol catches it."""
+
+
+class EpisodeRecorder(gym.Wrapper):
+    """Record every episode of a training run and enforce its step budget.
+
+    ``rows`` holds one dict per episode: ``episode, step, return, length, terminated, cut``, where
+    ``step`` is the number of training steps at the episode's end and ``cut`` marks the partial
+    episode that the budget ended (added by :meth:`finish`).
+    """
+
+    def __init__(
+        self, env: gym.Env, budget: int, seed: int, progress: bool = False, desc: str = ""
+    ):
+        super().__init__(env)
+        self.budget = int(budget)
+        self.seed = int(seed)
+        self.steps = 0
+        self.rows: list[dict[str, Any]] = []
+        self.env_seconds = 0.0
+        self._ret = 0.0
+        self._len = 0
+        self._seeded = False
+        self._bar = tqdm(
+            total=self.budget, disable=not progress, desc=desc, unit="step", mininterval=0.5
+        )
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if not self._seeded:
+            seed = self.seed if seed is None else seed
+            self._seeded = True
+        t0 = time.perf_counter()
+        out = self.env.reset(seed=seed, options=options)
+        self.env_seconds += time.perf_counter() - t0
+        self._ret, self._len = 0.0, 0
+        return out
+
+    def step(self, action):
+        if self.steps >= self.budget:
+            raise BudgetExhausted(f"step budget of {self.budget} reached")
+        t0 = time.perf_counter()
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.env_seconds += time.perf_counter() - t0
+        self.steps += 1
+        self._ret += float(reward)
+        self._len += 1
+        self._bar.update(1)
+        if terminated or truncated:
+            self._record(terminated=bool(terminated), cut=False)
+        return obs, reward, terminated, truncated, info
+
+    def _record(self, terminated: bool, cut: bool) -> None:
+        self.rows.append(
+            {
+                "episode": len(self.rows),
+                "step": self.steps,
+                "return": self._ret,
+                "length": self._len,
+                "terminated": terminated,
+                "cut": cut,
+            }
+        )
+        self._bar.set_postfix(ep=len(self.rows), ret=f"{self._ret:.1f}", refresh=False)
+        self._ret, self._len = 0.0, 0
+
+    def finish(self) -> None:
+        """Record the episode in progress (if any) as cut by the budget; close the progress bar."""
+        if self._len > 0:
+            self._record(terminated=False, cut=True)
+        self._bar.close()

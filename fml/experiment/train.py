@@ -1,0 +1,156 @@
+"""The training protocol, as the paper ran it.
+
+One agent trains continuously on one task for a budget of environment steps, and every episode is
+recorded. The result is a tidy table with one row per episode (see :data:`EPISODE_COLUMNS`).
+
+Seeds: the run's ``seed`` seeds the environment's first reset and its action space; the agent
+draws from its own generator, spawned from the same seed. The same seed gives the same table.
+"""
+
+from __future__ import annotations
+
+import numbers
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from fml.agents import AGENTS, check_agent_for, make_agent
+from fml.envs import check_task, make_env
+from fml.experiment.recorder import BudgetExhausted, EpisodeRecorder
+from fml.settings import ConfigError, as_dict
+
+EPISODE_COLUMNS = [
+    "task",
+    "agent",
+    "seed",
+    "episode",
+    "step",
+    "return",
+    "length",
+    "terminated",
+    "cut",
+]
+"""Columns of an episode table. ``step``: training steps at the episode's end; ``cut``: the budget
+ended the episode early (only ever the last one of a run)."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """A validated training run: what :func:`train` will do."""
+
+    task: str
+    """Gymnasium id of the task (resolved from a study name, paper name or alias)."""
+    agent: str
+    """Registry name of the agent."""
+    steps: int
+    """Environment-step budget."""
+    seed: int
+    """Seed of the environment and the agent."""
+    config: Any
+    """The agent's frozen config, overrides applied."""
+
+    def as_dict(self) -> dict[str, Any]:
+        cfg = self.config
+        return {
+            "task": self.task,
+            "agent": self.agent,
+            "steps": self.steps,
+            "seed": self.seed,
+            "config": as_dict(cfg) if hasattr(cfg, "__dataclass_fields__") else cfg,
+        }
+
+
+@dataclass
+class RunResult:
+    """The episode table of a run, with its spec and timings (seconds)."""
+
+    spec: RunSpec
+    episodes: pd.DataFrame
+    wall_seconds: float
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def check_steps(steps: Any, key: str = "steps") -> int:
+    """A positive integer step budget, or a :class:`ConfigError` naming ``key``."""
+    if isinstance(steps, bool) or not isinstance(steps, numbers.Integral):
+        raise ConfigError(f"{key} must be a positive integer, got {steps!r}")
+    if steps <= 0:
+        raise ConfigError(f"{key} must be a positive integer, got {steps!r}")
+    return int(steps)
+
+
+def check_seed(seed: Any, key: str = "seed") -> int:
+    """A non-negative integer seed, or a :class:`ConfigError` naming ``key``."""
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ConfigError(f"{key} must be a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
+def prepare(
+    agent: str, task: str, steps: int, seed: int, params: Mapping[str, Any] | None = None
+) -> RunSpec:
+    """Validate everything about a run before any compute; raise naming the bad value."""
+    steps = check_steps(steps)
+    seed = check_seed(seed)
+    entry = AGENTS.get(agent)
+    env_id = check_task(task)
+    config = entry.make_config(params)
+    env = make_env(env_id)
+    try:
+        check_agent_for(agent, env.action_space)
+    finally:
+        env.close()
+    return RunSpec(task=env_id, agent=agent, steps=steps, seed=seed, config=config)
+
+
+def agent_rng(seed: int) -> np.random.Generator:
+    """The agent's generator for run seed ``seed`` (independent of the environment's stream)."""
+    return np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+
+
+def run(spec: RunSpec, progress: bool = False) -> RunResult:
+    """Train ``spec.agent`` on ``spec.task`` for exactly ``spec.steps`` steps; record episodes."""
+    env = make_env(spec.task, seed=spec.seed)
+    recorder = EpisodeRecorder(
+        env, spec.steps, spec.seed, progress=progress, desc=f"{spec.agent} on {spec.task}"
+    )
+    agent = make_agent(spec.agent, recorder, agent_rng(spec.seed), spec.config)
+    t0 = time.perf_counter()
+    try:
+        agent.learn(total_timesteps=spec.steps)
+    except BudgetExhausted:
+        pass  # agents that overshoot (e.g. rollout-based SB3 ones) stop exactly at the budget
+    finally:
+        recorder.finish()
+        env.close()
+    wall = time.perf_counter() - t0
+    table = pd.DataFrame(recorder.rows, columns=EPISODE_COLUMNS[3:])
+    table.insert(0, "seed", spec.seed)
+    table.insert(0, "agent", spec.agent)
+    table.insert(0, "task", spec.task)
+    table = table.astype(
+        {"seed": "int64", "episode": "int64", "step": "int64", "length": "int64", "return": float}
+    )
+    timings = {"env": recorder.env_seconds}
+    timings.update(getattr(agent, "timings", dict)())
+    return RunResult(spec=spec, episodes=table, wall_seconds=wall, timings=timings)
+
+
+def train(
+    agent: str,
+    task: str,
+    steps: int,
+    seed: int,
+    params: Mapping[str, Any] | None = None,
+    progress: bool = False,
+) -> pd.DataFrame:
+    """Train agent ``agent`` on ``task`` for ``steps`` environment steps with ``seed``.
+
+    Returns the episode table (:data:`EPISODE_COLUMNS`), one row per episode. ``params`` overrides
+    the agent's hyperparameters (unknown keys are an error naming the key).
+    """
+    return run(prepare(agent, task, steps, seed, params), progress=progress).episodes

@@ -1,0 +1,247 @@
+"""The decomposed forward model (the paper's Section III).
+
+One regressor per state dimension predicts that dimension's change (``target="delta"``, the
+paper's *differential* model) or its next value (``"absolute"``, the *component* model); one more
+regressor predicts the reward. Every regressor sees the same input: the last ``memory`` states and
+the ``memory`` actions taken in them, ``[s(t-m+1) .. s(t), a(t-m+1) .. a(t)]`` (states oldest first,
+then actions oldest first; the original used memory 2: ``[s(t-1), s(t), a(t-1), a(t)]``).
+
+Episode starts: a step with fewer than ``memory - 1`` predecessors in its episode repeats the
+episode's first state for the missing past states and uses the all-zero action for the missing
+past actions (the agent pads its history that way, so training and planning see the same inputs).
+
+Episode ends (``termination``):
+- ``"reward_zero"`` (faithful): the reward target of a step that ends an episode (terminated or
+  truncated) is 0, and no termination is predicted: rollouts run the whole horizon. This is what
+  lets a CartPole planner see falling coming (a +1 stream stops).
+- ``"learned"``: the real reward is the target, and a decision-tree classifier on the same inputs
+  predicts termination; a predicted terminal state is absorbing, with zero reward after it.
+- ``"none"``: the real reward, no termination.
+
+Shapes: see :mod:`fml.types`. ``rollout(history, actions (pop, H, A))`` returns states
+``(pop, H, D)``, rewards ``(pop, H)`` and terminated ``(pop, H)``.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from sklearn.tree import DecisionTreeClassifier
+
+from fml.models import trees
+from fml.models.regressors import REGRESSORS, make_regressor
+from fml.types import History, Rollout
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Hyperparameters of the decomposed forward model."""
+
+    memory: int = 2
+    """How many past states (and actions) each regressor sees; the original used 2."""
+    target: Literal["delta", "absolute"] = "delta"
+    """Predict each dimension's change (the paper's differential model) or its next value."""
+    regressor: str = "tree"
+    """Registry name of the per-target regressor (see ``fml.models.regressors``)."""
+    regressor_params: dict = field(default_factory=dict)
+    """Keyword arguments for the regressor's constructor (sklearn defaults when empty)."""
+    termination: Literal["reward_zero", "learned", "none"] = "reward_zero"
+    """How episode ends are modelled: the original's zero reward, a learned classifier, or not."""
+    compiled: bool = True
+    """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
+    fit_threads: int = 1
+    """Threads used to fit the per-target regressors in parallel (sklearn releases the GIL)."""
+
+    def __post_init__(self) -> None:
+        if self.memory < 1:
+            raise ValueError(f"memory must be >= 1, got {self.memory}")
+        if self.fit_threads < 1:
+            raise ValueError(f"fit_threads must be >= 1, got {self.fit_threads}")
+        REGRESSORS.get(self.regressor)
+
+
+class DecomposedForwardModel:
+    """A forward model made of one regressor per state dimension plus a reward regressor.
+
+    Data only grows: :meth:`add` appends a transition's feature row and targets to preallocated
+    buffers (no re-stacking), :meth:`fit` refits every regressor on all rows so far.
+    """
+
+    def __init__(self, obs_dim: int, act_dim: int, config: ModelConfig, rng: np.random.Generator):
+        self.obs_dim = int(obs_dim)
+        self.act_dim = int(act_dim)
+        self.memory = int(config.memory)
+        self.config = config
+        self.n_features = self.memory * (self.obs_dim + self.act_dim)
+        self.learned_termination = config.termination == "learned"
+        self.n_targets = self.obs_dim + 1 + (1 if self.learned_termination else 0)
+        # one fixed random_state per target, drawn from the run's generator: refits repeat
+        self._seeds = rng.integers(0, 2**31 - 1, size=self.n_targets)
+        self._cap = 1024
+        self._X = np.empty((self._cap, self.n_features))
+        self._Y = np.empty((self._cap, self.n_targets))
+        self.n = 0
+        self.estimators: list[Any] = []
+        self.packed: trees.PackedTrees | None = None
+        self.fitted_on = 0
+        self.fit_seconds = 0.0
+        self.n_fits = 0
+
+    # -- data ----------------------------------------------------------------------------------
+    def features(self, history: History, action: np.ndarray) -> np.ndarray:
+        """Input rows ``(batch, n_features)`` for ``history`` and the ``action (batch, A)`` taken."""
+        b = history.obs.shape[0]
+        return np.concatenate(
+            [
+                history.obs.reshape(b, -1),
+                history.act.reshape(b, -1),
+                np.asarray(action, dtype=np.float64).reshape(b, self.act_dim),
+            ],
+            axis=1,
+        )
+
+    def add(
+        self,
+        x: np.ndarray,
+        obs: np.ndarray,
+        next_obs: np.ndarray,
+        reward: float,
+        terminated: bool,
+        ended: bool,
+    ) -> None:
+        """Append one transition: input row ``x (n_features,)`` from ``obs`` to ``next_obs``.
+
+        ``ended`` is True on the step that ends the episode (terminated or truncated).
+        """
+        if self.n == self._cap:
+            self._cap *= 2
+            self._X = np.resize(self._X, (self._cap, self.n_features))
+            self._Y = np.resize(self._Y, (self._cap, self.n_targets))
+        self._X[self.n] = x
+        D = self.obs_dim
+        if self.config.target == "delta":
+            self._Y[self.n, :D] = next_obs - obs
+        else:
+            self._Y[self.n, :D] = next_obs
+        zero = ended and self.config.termination == "reward_zero"
+        self._Y[self.n, D] = 0.0 if zero else reward
+        if self.learned_termination:
+            self._Y[self.n, D + 1] = 1.0 if terminated else 0.0
+        self.n += 1
+
+    @property
+    def X(self) -> np.ndarray:
+        """All input rows so far ``(n, n_features)`` (a view)."""
+        return self._X[: self.n]
+
+    @property
+    def Y(self) -> np.ndarray:
+        """All targets so far ``(n, n_targets)``: state dims, reward, [termination] (a view)."""
+        return self._Y[: self.n]
+
+    # -- fitting -------------------------------------------------------------------------------
+    @property
+    def is_fitted(self) -> bool:
+        return bool(self.estimators)
+
+    def _make(self, j: int):
+        if self.learned_termination and j == self.obs_dim + 1:
+            return DecisionTreeClassifier(random_state=int(self._seeds[j]))
+        return make_regressor(
+            self.config.regressor, self.config.regressor_params, int(self._seeds[j])
+        )
+
+    def fit(self) -> None:
+        """Refit every regressor from scratch on all data (in ``fit_threads`` threads)."""
+        if self.n == 0:
+            raise RuntimeError("no data to fit")
+        t0 = time.perf_counter()
+        X = self.X
+        Y = self.Y
+
+        def fit_one(j: int):
+            est = self._make(j)
+            y = Y[:, j]
+            if self.learned_termination and j == self.obs_dim + 1:
+                y = y.astype(bool)
+            return est.fit(X, y)
+
+        if self.config.fit_threads > 1:
+            with ThreadPoolExecutor(self.config.fit_threads) as pool:
+                self.estimators = list(pool.map(fit_one, range(self.n_targets)))
+        else:
+            self.estimators = [fit_one(j) for j in range(self.n_targets)]
+        self.packed = None
+        if self.config.compiled and all(trees.is_packable(e) for e in self.estimators):
+            self.packed = trees.pack(self.estimators)
+        self.fitted_on = self.n
+        self.n_fits += 1
+        self.fit_seconds += time.perf_counter() - t0
+
+    # -- prediction ----------------------------------------------------------------------------
+    def predict_targets(self, X: np.ndarray) -> np.ndarray:
+        """Raw target predictions ``(batch, n_targets)`` for input rows ``X (batch, n_features)``.
+
+        The termination column (when learned) is 1.0 for a predicted terminal step, else 0.0.
+        """
+        if not self.is_fitted:
+            raise RuntimeError("the model is not fitted yet")
+        if self.packed is not None:
+            out = trees.predict(self.packed, X)
+            if self.learned_termination:
+                out[:, -1] = out[:, -1] > 0.5
+            return out
+        cols = [np.asarray(e.predict(X), dtype=np.float64) for e in self.estimators]
+        return np.stack(cols, axis=1)
+
+    def rollout(self, history: History, actions: np.ndarray) -> Rollout:
+        """Predict ``actions (pop, H, A)`` forward from ``history`` (batch 1 or pop).
+
+        Returns states ``(pop, H, D)``, rewards ``(pop, H)``, terminated ``(pop, H)``.
+        """
+        actions = np.asarray(actions, dtype=np.float64)
+        pop, H, _ = actions.shape
+        hist = history.repeat(pop)
+        term_target = self.obs_dim + 1 if self.learned_termination else -1
+        if self.packed is not None:
+            s, r, t = trees.rollout(
+                self.packed,
+                hist.obs,
+                hist.act,
+                actions,
+                absolute=self.config.target == "absolute",
+                reward_target=self.obs_dim,
+                term_target=term_target,
+            )
+            return Rollout(s, r, t)
+        return self._rollout_predict(hist, actions)
+
+    def _rollout_predict(self, hist: History, actions: np.ndarray) -> Rollout:
+        """The original's way: one ``predict`` per regressor per horizon step."""
+        pop, H, _ = actions.shape
+        D, m = self.obs_dim, self.memory
+        obs = hist.obs.astype(np.float64).copy()
+        act = np.concatenate([hist.act, np.zeros((pop, 1, self.act_dim))], axis=1)
+        states = np.empty((pop, H, D))
+        rewards = np.empty((pop, H))
+        term = np.zeros((pop, H), dtype=bool)
+        done = np.zeros(pop, dtype=bool)
+        for h in range(H):
+            act[:, m - 1] = actions[:, h]
+            X = np.concatenate([obs.reshape(pop, -1), act.reshape(pop, -1)], axis=1)
+            out = self.predict_targets(X)
+            nxt = out[:, :D] if self.config.target == "absolute" else obs[:, m - 1] + out[:, :D]
+            r = out[:, D]
+            t = out[:, D + 1] > 0.5 if self.learned_termination else np.zeros(pop, dtype=bool)
+            nxt = np.where(done[:, None], obs[:, m - 1], nxt)
+            r = np.where(done, 0.0, r)
+            t = t | done
+            obs = np.concatenate([obs[:, 1:], nxt[:, None]], axis=1)
+            act = np.concatenate([act[:, 1:], act[:, -1:]], axis=1)
+            states[:, h], rewards[:, h], term[:, h] = nxt, r, t
+            done = t
+        return Rollout(states, rewards, term)

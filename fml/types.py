@@ -1,0 +1,166 @@
+"""Protocols and shape conventions shared by every layer of ``fml``.
+
+Shapes are the API. Throughout the package:
+
+- ``obs_dim`` is the length of a (flat, Box) observation, ``act_dim`` the length of an action.
+  A discrete action is an integer stored in an ``act_dim = 1`` float array.
+- A *history* is what a forward model conditions on: the last ``memory`` observations
+  ``obs (batch, memory, obs_dim)`` (oldest first, the current one last) and the ``memory - 1``
+  actions taken between them ``act (batch, memory - 1, act_dim)``.
+- A population of plans is ``actions (pop, horizon, act_dim)``.
+- ``model.rollout(history, actions)`` returns predicted ``states (pop, horizon, obs_dim)``,
+  ``rewards (pop, horizon)`` and ``terminated (pop, horizon)`` (bool); rewards after a predicted
+  termination are 0.
+- Planner scores are ``(pop,)`` and maximised; NaN or inf scores count as ``-inf``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class History:
+    """The model's conditioning window for a batch of situations.
+
+    ``obs`` has shape ``(batch, memory, obs_dim)``; ``act`` has shape ``(batch, memory - 1, act_dim)``.
+    """
+
+    obs: np.ndarray
+    act: np.ndarray
+
+    @property
+    def batch(self) -> int:
+        return int(self.obs.shape[0])
+
+    @property
+    def memory(self) -> int:
+        return int(self.obs.shape[1])
+
+    def repeat(self, n: int) -> History:
+        """Broadcast a batch of one to ``n`` identical rows."""
+        if self.batch == n:
+            return self
+        if self.batch != 1:
+            raise ValueError(f"cannot broadcast a history of batch {self.batch} to {n}")
+        return History(np.repeat(self.obs, n, axis=0), np.repeat(self.act, n, axis=0))
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """The result of ``ForwardModel.rollout``.
+
+    ``states (pop, horizon, obs_dim)``, ``rewards (pop, horizon)``, ``terminated (pop, horizon)``.
+    """
+
+    states: np.ndarray
+    rewards: np.ndarray
+    terminated: np.ndarray
+
+
+@runtime_checkable
+class ForwardModel(Protocol):
+    """Anything that predicts trajectories for a population of plans."""
+
+    obs_dim: int
+    act_dim: int
+    memory: int
+
+    def rollout(self, history: History, actions: np.ndarray) -> Rollout:
+        """Predict ``actions (pop, horizon, act_dim)`` forward from ``history`` (batch 1 or pop)."""
+        ...
+
+
+@dataclass(frozen=True)
+class ActionSpec:
+    """What a planner needs to know of an action space.
+
+    Discrete spaces have ``n`` actions ``0..n-1`` and ``act_dim = 1``; box spaces have
+    ``low``/``high`` of shape ``(act_dim,)``.
+    """
+
+    discrete: bool
+    act_dim: int
+    n: int = 0
+    low: np.ndarray | None = None
+    high: np.ndarray | None = None
+
+    @classmethod
+    def from_space(cls, space: Any) -> ActionSpec:
+        import gymnasium as gym
+
+        if isinstance(space, gym.spaces.Discrete):
+            return cls(discrete=True, act_dim=1, n=int(space.n))
+        if isinstance(space, gym.spaces.Box):
+            low = np.asarray(space.low, dtype=np.float64).ravel()
+            high = np.asarray(space.high, dtype=np.float64).ravel()
+            return cls(discrete=False, act_dim=low.size, low=low, high=high)
+        raise TypeError(f"unsupported action space {space!r}: need Discrete or Box")
+
+    def sample(self, rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+        """Uniform random actions of shape ``shape + (act_dim,)``."""
+        if self.discrete:
+            return rng.integers(0, self.n, size=shape + (1,)).astype(np.float64)
+        return rng.uniform(self.low, self.high, size=shape + (self.act_dim,))
+
+    def to_env(self, action: np.ndarray) -> Any:
+        """Convert one ``(act_dim,)`` action to what ``env.step`` takes."""
+        if self.discrete:
+            return int(action[0])
+        return np.asarray(action, dtype=np.float32)
+
+    def from_env(self, action: Any) -> np.ndarray:
+        """Convert an environment action to a ``(act_dim,)`` float array."""
+        return np.asarray(action, dtype=np.float64).reshape(self.act_dim)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planner's decision: the chosen ``actions (horizon, act_dim)`` and what it saw.
+
+    ``score`` is the chosen plan's discounted predicted return; ``model_steps`` the number of
+    (state x step) model evaluations spent; ``population`` the last generation of candidate plans
+    ``(pop, horizon, act_dim)`` with their ``scores (pop,)``; ``rollout`` the chosen plan's predicted
+    trajectory (batch 1).
+    """
+
+    actions: np.ndarray
+    score: float
+    model_steps: int
+    population: np.ndarray | None = None
+    scores: np.ndarray | None = None
+    rollout: Rollout | None = None
+
+
+@runtime_checkable
+class Planner(Protocol):
+    """Chooses a plan by querying a forward model. Planners are plain numpy."""
+
+    def reset(self) -> None:
+        """Forget any warm-start state (call at an episode start)."""
+        ...
+
+    def plan(self, model: ForwardModel, history: History, rng: np.random.Generator) -> Plan:
+        """Return the plan to follow from ``history`` (batch 1)."""
+        ...
+
+
+@runtime_checkable
+class Agent(Protocol):
+    """The interface every agent implements (stable-baselines3-like).
+
+    An agent is built around one environment (``env``) and a seed. ``learn`` interacts with that
+    environment for exactly ``total_timesteps`` steps (the training protocol records episodes
+    through a wrapper on ``env``); ``predict`` maps one observation to one action.
+    """
+
+    env: Any
+
+    def learn(
+        self, total_timesteps: int, callback: Any = None, progress_bar: bool = False
+    ) -> Any: ...
+
+    def predict(self, observation: np.ndarray, deterministic: bool = True) -> tuple[Any, Any]: ...
