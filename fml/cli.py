@@ -17,6 +17,19 @@ from fml.settings import ConfigError, parse_assignments
 USER_ERRORS = (ConfigError, UnknownTaskError, UnknownNameError)
 
 
+def load_agent_params(path: str) -> dict:
+    """A YAML mapping of agent parameters (read with the safe loader)."""
+    import yaml
+
+    try:
+        data = yaml.safe_load(Path(path).read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError(f"{path}: cannot read agent parameters: {exc}") from exc
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: agent parameters must be a mapping, got {type(data).__name__}")
+    return dict(data)
+
+
 def _cmd_envs(args: argparse.Namespace) -> int:
     print("The study's tasks (any gymnasium id with a Box observation space works too):")
     print(task_listing())
@@ -58,7 +71,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from fml.experiment.provenance import git_commit, package_versions
     from fml.experiment.train import prepare, run
 
-    spec = prepare(args.agent, args.env, args.steps, args.seed, parse_assignments(args.set))
+    params = load_agent_params(args.params) if args.params else {}
+    params.update(parse_assignments(args.set))
+    spec = prepare(args.agent, args.env, args.steps, args.seed, params)
     result = run(spec, progress=not args.quiet)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -114,6 +129,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument(
         "--set", action="append", metavar="KEY=VALUE", help="agent parameter (repeatable)"
     )
+    t.add_argument("--params", help="YAML file of agent parameters (--set wins over it)")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.set_defaults(func=_cmd_train)
     r = sub.add_parser("reproduce", help="run the small default study and print its table")

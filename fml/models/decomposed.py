@@ -24,6 +24,7 @@ Shapes: see :mod:`fml.types`. ``rollout(history, actions (pop, H, A))`` returns 
 
 from __future__ import annotations
 
+import os
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -53,14 +54,20 @@ class ModelConfig:
     """How episode ends are modelled: the original's zero reward, a learned classifier, or not."""
     compiled: bool = True
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
-    fit_threads: int = 1
-    """Threads used to fit the per-target regressors in parallel (sklearn releases the GIL)."""
+    rollout_threads: int = 1
+    """Threads for the compiled rollout (blocks of plans in parallel; 0: all cores). Results do
+    not depend on it; 1 suits sweeps that already run one process per core."""
+    fit_threads: int = 0
+    """Threads fitting the per-target regressors in parallel (sklearn releases the GIL); 0: one
+    per core, at most one per target. Results do not depend on it."""
 
     def __post_init__(self) -> None:
         if self.memory < 1:
             raise ValueError(f"memory must be >= 1, got {self.memory}")
-        if self.fit_threads < 1:
-            raise ValueError(f"fit_threads must be >= 1, got {self.fit_threads}")
+        if self.rollout_threads < 0:
+            raise ValueError(f"rollout_threads must be >= 0, got {self.rollout_threads}")
+        if self.fit_threads < 0:
+            raise ValueError(f"fit_threads must be >= 0, got {self.fit_threads}")
         REGRESSORS.get(self.regressor)
 
 
@@ -170,8 +177,9 @@ class DecomposedForwardModel:
                 y = y.astype(bool)
             return est.fit(X, y)
 
-        if self.config.fit_threads > 1:
-            with ThreadPoolExecutor(self.config.fit_threads) as pool:
+        threads = self.config.fit_threads or min(os.cpu_count() or 1, self.n_targets)
+        if threads > 1:
+            with ThreadPoolExecutor(threads) as pool:
                 self.estimators = list(pool.map(fit_one, range(self.n_targets)))
         else:
             self.estimators = [fit_one(j) for j in range(self.n_targets)]
@@ -216,6 +224,7 @@ class DecomposedForwardModel:
                 absolute=self.config.target == "absolute",
                 reward_target=self.obs_dim,
                 term_target=term_target,
+                threads=self.config.rollout_threads,
             )
             return Rollout(s, r, t)
         return self._rollout_predict(hist, actions)

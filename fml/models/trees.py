@@ -24,19 +24,29 @@ from sklearn.tree import DecisionTreeClassifier, DecisionTreeRegressor
 
 @dataclass(frozen=True)
 class PackedTrees:
-    """Flat arrays of the trees of several targets (see the module docstring)."""
+    """Flat arrays of the trees of several targets (see the module docstring).
 
-    left: np.ndarray  # (n_nodes,) int64, -1 at leaves
-    right: np.ndarray  # (n_nodes,) int64
-    feature: np.ndarray  # (n_nodes,) int64
-    threshold: np.ndarray  # (n_nodes,) float64
+    Leaves are self-loops (both children point at the leaf, feature 0), so a walk of
+    ``depth[k]`` levels from the root of tree ``k`` ends at the right leaf without a branch on
+    "is this a leaf": the kernels walk several inputs through a tree at once, branch-free, which
+    lets the CPU overlap their memory loads (about 3x faster than one input at a time).
+    """
+
+    children: np.ndarray  # (n_nodes, 2) int64: [left, right], local to the tree; leaf: itself
+    feature: np.ndarray  # (n_nodes,) int64 (0 at leaves)
+    threshold: np.ndarray  # (n_nodes,) float64: go left when float32(x) <= threshold
     value: np.ndarray  # (n_nodes,) float64: leaf prediction
     tree_start: np.ndarray  # (n_trees + 1,) int64
+    depth: np.ndarray  # (n_trees,) int64
     target_start: np.ndarray  # (n_targets + 1,) int64
 
     @property
     def n_targets(self) -> int:
         return int(self.target_start.size - 1)
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.feature.size)
 
 
 def tree_list(estimator) -> list | None:
@@ -72,7 +82,7 @@ def _leaf_values(tree) -> np.ndarray:
 
 def pack(estimators: list) -> PackedTrees:
     """Pack fitted tree estimators (one per target) into :class:`PackedTrees`."""
-    lefts, rights, feats, thrs, vals = [], [], [], [], []
+    children, feats, thrs, vals, depths = [], [], [], [], []
     tree_start = [0]
     target_start = [0]
     for est in estimators:
@@ -81,91 +91,109 @@ def pack(estimators: list) -> PackedTrees:
             raise TypeError(f"cannot pack {type(est).__name__}")
         for t in trees:
             tr = t.tree_
-            lefts.append(tr.children_left.astype(np.int64))
-            rights.append(tr.children_right.astype(np.int64))
-            feats.append(tr.feature.astype(np.int64))
+            left = tr.children_left.astype(np.int64)
+            right = tr.children_right.astype(np.int64)
+            feat = tr.feature.astype(np.int64)
+            leaf = left == -1
+            own = np.arange(tr.node_count, dtype=np.int64)
+            left[leaf] = own[leaf]
+            right[leaf] = own[leaf]
+            feat[leaf] = 0
+            children.append(np.stack([left, right], axis=1))
+            feats.append(feat)
             thrs.append(tr.threshold.astype(np.float64))
             vals.append(_leaf_values(t))
+            depths.append(int(tr.max_depth))
             tree_start.append(tree_start[-1] + tr.node_count)
         target_start.append(target_start[-1] + len(trees))
     return PackedTrees(
-        left=np.concatenate(lefts),
-        right=np.concatenate(rights),
+        children=np.ascontiguousarray(np.concatenate(children)),
         feature=np.concatenate(feats),
         threshold=np.concatenate(thrs),
         value=np.concatenate(vals),
         tree_start=np.asarray(tree_start, dtype=np.int64),
+        depth=np.asarray(depths, dtype=np.int64),
         target_start=np.asarray(target_start, dtype=np.int64),
     )
 
 
-@numba.njit(cache=True, inline="always")
-def _tree_value(x32, left, right, feature, threshold, value, root):
-    node = root
-    while left[node] != -1:
-        # sklearn compares the float32 input against the float64 threshold
-        if np.float64(x32[feature[node]]) <= threshold[node]:
-            node = root + left[node]
-        else:
-            node = root + right[node]
-    return value[node]
+LANES = 16
+"""Inputs walked through a tree together by the kernels."""
 
 
 @numba.njit(cache=True)
-def _target_value(x32, j, left, right, feature, threshold, value, tree_start, target_start):
+def _block_target(x32, nb, j, children, feature, threshold, value, tree_start, depth,
+                  target_start, node, out):  # fmt: skip
+    """Target ``j`` for the first ``nb`` rows of ``x32 (LANES, n_features)`` into ``out``."""
     t0 = target_start[j]
     t1 = target_start[j + 1]
-    acc = 0.0
+    for b in range(nb):
+        out[b] = 0.0
     for k in range(t0, t1):
-        acc += _tree_value(x32, left, right, feature, threshold, value, tree_start[k])
-    if t1 - t0 == 1:
-        return acc
-    return acc / (t1 - t0)
+        root = tree_start[k]
+        for b in range(nb):
+            node[b] = root
+        for _ in range(depth[k]):
+            moved = False
+            for b in range(nb):
+                nd = node[b]
+                # sklearn: left when float32(x) <= threshold (compared in float64)
+                go_right = np.float64(x32[b, feature[nd]]) > threshold[nd]
+                nxt = root + children[nd, np.int64(go_right)]
+                moved |= nxt != nd
+                node[b] = nxt
+            if not moved:  # every lane sits at a leaf
+                break
+        for b in range(nb):
+            out[b] += value[node[b]]
+    if t1 - t0 > 1:
+        for b in range(nb):
+            out[b] /= t1 - t0
 
 
 @numba.njit(cache=True)
-def _predict(X, left, right, feature, threshold, value, tree_start, target_start, out):
-    n = X.shape[0]
+def _predict(X, children, feature, threshold, value, tree_start, depth, target_start, out):
+    n, n_feat = X.shape
     n_targets = target_start.shape[0] - 1
-    x32 = np.empty(X.shape[1], dtype=np.float32)
-    for i in range(n):
-        for f in range(X.shape[1]):
-            x32[f] = X[i, f]
+    x32 = np.empty((LANES, n_feat), dtype=np.float32)
+    node = np.empty(LANES, dtype=np.int64)
+    col = np.empty(LANES, dtype=np.float64)
+    for i0 in range(0, n, LANES):
+        nb = min(LANES, n - i0)
+        for b in range(nb):
+            for f in range(n_feat):
+                x32[b, f] = X[i0 + b, f]
         for j in range(n_targets):
-            out[i, j] = _target_value(
-                x32, j, left, right, feature, threshold, value, tree_start, target_start
-            )
+            _block_target(x32, nb, j, children, feature, threshold, value, tree_start, depth,
+                          target_start, node, col)  # fmt: skip
+            for b in range(nb):
+                out[i0 + b, j] = col[b]
+
+
+def _arrays(p: PackedTrees) -> tuple:
+    return (p.children, p.feature, p.threshold, p.value, p.tree_start, p.depth, p.target_start)
 
 
 def predict(packed: PackedTrees, X: np.ndarray) -> np.ndarray:
     """Predictions ``(n, n_targets)`` of every packed target for inputs ``X (n, n_features)``."""
     X = np.ascontiguousarray(X, dtype=np.float64)
     out = np.empty((X.shape[0], packed.n_targets), dtype=np.float64)
-    _predict(
-        X,
-        packed.left,
-        packed.right,
-        packed.feature,
-        packed.threshold,
-        packed.value,
-        packed.tree_start,
-        packed.target_start,
-        out,
-    )
+    _predict(X, *_arrays(packed), out)
     return out
 
 
 @numba.njit(cache=True)
-def _rollout(
+def _rollout_block(
+    p0,  # first plan of the block
     obs_hist,  # (pop, m, D) float64
     act_hist,  # (pop, m - 1, A) float64
     plans,  # (pop, H, A) float64
-    left,
-    right,
+    children,
     feature,
     threshold,
     value,
     tree_start,
+    depth,
     target_start,
     absolute,  # bool: targets are next states, not changes
     reward_target,  # index of the reward target
@@ -178,84 +206,92 @@ def _rollout(
     H = plans.shape[1]
     A = plans.shape[2]
     n_feat = m * D + m * A
-    x32 = np.empty(n_feat, dtype=np.float32)
-    o = np.empty((m, D), dtype=np.float64)
-    a = np.empty((m, A), dtype=np.float64)
-    for p in range(pop):
+    x32 = np.empty((LANES, n_feat), dtype=np.float32)
+    node = np.empty(LANES, dtype=np.int64)
+    col = np.empty(LANES, dtype=np.float64)
+    rew = np.empty(LANES, dtype=np.float64)
+    term = np.zeros(LANES, dtype=np.bool_)
+    o = np.empty((LANES, m, D), dtype=np.float64)
+    a = np.empty((LANES, m, A), dtype=np.float64)
+    done = np.zeros(LANES, dtype=np.bool_)
+    nb = min(LANES, pop - p0)
+    for b in range(nb):
+        done[b] = False
         for i in range(m):
             for d in range(D):
-                o[i, d] = obs_hist[p, i, d]
+                o[b, i, d] = obs_hist[p0 + b, i, d]
         for i in range(m - 1):
             for k in range(A):
-                a[i, k] = act_hist[p, i, k]
-        done = False
-        for h in range(H):
-            if done:
-                for d in range(D):
-                    states[p, h, d] = o[m - 1, d]
-                rewards[p, h] = 0.0
-                terminated[p, h] = True
-                continue
+                a[b, i, k] = act_hist[p0 + b, i, k]
+    for h in range(H):
+        # features: the m states (oldest first), then the m actions (oldest first)
+        for b in range(nb):
             for k in range(A):
-                a[m - 1, k] = plans[p, h, k]
-            # features: the m states (oldest first), then the m actions (oldest first)
+                a[b, m - 1, k] = plans[p0 + b, h, k]
             f = 0
             for i in range(m):
                 for d in range(D):
-                    x32[f] = o[i, d]
+                    x32[b, f] = o[b, i, d]
                     f += 1
             for i in range(m):
                 for k in range(A):
-                    x32[f] = a[i, k]
+                    x32[b, f] = a[b, i, k]
                     f += 1
-            r = _target_value(
-                x32,
-                reward_target,
-                left,
-                right,
-                feature,
-                threshold,
-                value,
-                tree_start,
-                target_start,
-            )
-            term = False
-            if term_target >= 0:
-                term = (
-                    _target_value(
-                        x32,
-                        term_target,
-                        left,
-                        right,
-                        feature,
-                        threshold,
-                        value,
-                        tree_start,
-                        target_start,
-                    )
-                    > 0.5
-                )
-            # shift the window, then write the predicted next state at its end
-            for i in range(m - 1):
-                for d in range(D):
-                    o[i, d] = o[i + 1, d]
-            for i in range(m - 1):
-                for k in range(A):
-                    a[i, k] = a[i + 1, k]
-            for d in range(D):
-                y = _target_value(
-                    x32, d, left, right, feature, threshold, value, tree_start, target_start
-                )
-                if absolute:
-                    o[m - 1, d] = y
-                else:
-                    # the shift left o[m - 1] holding the current state
-                    o[m - 1, d] = o[m - 1, d] + y
-                states[p, h, d] = o[m - 1, d]
-            rewards[p, h] = r
-            terminated[p, h] = term
-            if term:
-                done = True
+        _block_target(x32, nb, reward_target, children, feature, threshold, value,
+                      tree_start, depth, target_start, node, rew)  # fmt: skip
+        if term_target >= 0:
+            _block_target(x32, nb, term_target, children, feature, threshold, value,
+                          tree_start, depth, target_start, node, col)  # fmt: skip
+            for b in range(nb):
+                term[b] = col[b] > 0.5
+        # slide each live lane's window; o[b, m - 1] keeps the current state for now
+        for b in range(nb):
+            if not done[b]:
+                for i in range(m - 1):
+                    for d in range(D):
+                        o[b, i, d] = o[b, i + 1, d]
+                    for k in range(A):
+                        a[b, i, k] = a[b, i + 1, k]
+        for d in range(D):
+            _block_target(x32, nb, d, children, feature, threshold, value, tree_start,
+                          depth, target_start, node, col)  # fmt: skip
+            for b in range(nb):
+                if not done[b]:
+                    if absolute:
+                        o[b, m - 1, d] = col[b]
+                    else:
+                        o[b, m - 1, d] = o[b, m - 1, d] + col[b]
+                states[p0 + b, h, d] = o[b, m - 1, d]
+        for b in range(nb):
+            if done[b]:  # absorbing: the terminal state stays, no reward
+                rewards[p0 + b, h] = 0.0
+                terminated[p0 + b, h] = True
+            else:
+                rewards[p0 + b, h] = rew[b]
+                terminated[p0 + b, h] = term[b]
+                if term_target >= 0 and term[b]:
+                    done[b] = True
+
+
+@numba.njit(cache=True)
+def _rollout_serial(obs_hist, act_hist, plans, children, feature, threshold, value, tree_start,
+                    depth, target_start, absolute, reward_target, term_target, states, rewards,
+                    terminated):  # fmt: skip
+    for p0 in range(0, plans.shape[0], LANES):
+        _rollout_block(p0, obs_hist, act_hist, plans, children, feature, threshold, value,
+                       tree_start, depth, target_start, absolute, reward_target, term_target,
+                       states, rewards, terminated)  # fmt: skip
+
+
+@numba.njit(cache=True, parallel=True)
+def _rollout_parallel(obs_hist, act_hist, plans, children, feature, threshold, value, tree_start,
+                      depth, target_start, absolute, reward_target, term_target, states, rewards,
+                      terminated):  # fmt: skip
+    n_blocks = (plans.shape[0] + LANES - 1) // LANES
+    for blk in numba.prange(n_blocks):
+        _rollout_block(blk * LANES, obs_hist, act_hist, plans, children, feature, threshold,
+                       value, tree_start, depth, target_start, absolute, reward_target,
+                       term_target, states, rewards, terminated)  # fmt: skip
 
 
 def rollout(
@@ -266,24 +302,28 @@ def rollout(
     absolute: bool,
     reward_target: int,
     term_target: int,
+    threads: int = 1,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Fused rollout: ``states (pop, H, D)``, ``rewards (pop, H)``, ``terminated (pop, H)``."""
+    """Fused rollout: ``states (pop, H, D)``, ``rewards (pop, H)``, ``terminated (pop, H)``.
+
+    ``threads > 1`` spreads blocks of plans over that many threads (0: numba's default, all
+    cores); each plan's arithmetic is the same either way, so results are identical.
+    """
     pop, H, _ = plans.shape
     D = obs_hist.shape[2]
     states = np.empty((pop, H, D), dtype=np.float64)
     rewards = np.empty((pop, H), dtype=np.float64)
     term = np.zeros((pop, H), dtype=np.bool_)
-    _rollout(
+    if threads == 1:
+        kernel = _rollout_serial
+    else:
+        kernel = _rollout_parallel
+        numba.set_num_threads(threads if threads > 0 else numba.config.NUMBA_NUM_THREADS)
+    kernel(
         np.ascontiguousarray(obs_hist, dtype=np.float64),
         np.ascontiguousarray(act_hist, dtype=np.float64),
         np.ascontiguousarray(plans, dtype=np.float64),
-        packed.left,
-        packed.right,
-        packed.feature,
-        packed.threshold,
-        packed.value,
-        packed.tree_start,
-        packed.target_start,
+        *_arrays(packed),
         bool(absolute),
         int(reward_target),
         int(term_target),

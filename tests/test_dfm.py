@@ -1,0 +1,78 @@
+"""The DFM agent: configuration, exposure of plans, learning, determinism."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fml.agents import make_agent
+from fml.agents.dfm import DFMConfig, configure
+from fml.envs import make_env
+from fml.experiment import train
+from fml.planners import RHEAConfig
+from fml.settings import ConfigError
+
+
+def test_flat_params_are_routed_to_agent_model_and_planner():
+    cfg = configure({"horizon": 20, "memory": 3, "refit_interval": 50, "target": "absolute"})
+    assert cfg.planner_config == RHEAConfig(horizon=20)
+    assert cfg.model.memory == 3 and cfg.model.target == "absolute"
+    assert cfg.refit_interval == 50
+    with pytest.raises(ConfigError, match="horizn"):
+        configure({"horizn": 20})
+    with pytest.raises(ConfigError, match="memory"):
+        configure({"memory": 0})
+
+
+def test_defaults_are_the_originals():
+    c = DFMConfig()
+    assert c.model.memory == 2 and c.model.target == "delta" and c.model.regressor == "tree"
+    assert c.model.termination == "reward_zero" and c.model.regressor_params == {}
+    assert c.refit == "fixed" and c.refit_interval == 100 and c.refit_on_episode_end
+    assert c.planner == "rhea" and c.planner_config == RHEAConfig()
+
+
+def test_acts_randomly_until_first_fit_then_plans_and_exposes_the_plan():
+    env = make_env("CartPole-v1", seed=0)
+    agent = make_agent("dfm", env, 0, {"population": 12, "horizon": 6})
+    env.reset(seed=0)
+    agent.learn(5)
+    assert not agent.model.is_fitted and agent.last_plan is None
+    agent.learn(300)
+    assert agent.model.is_fitted and agent.decisions > 0
+    plan = agent.last_plan
+    assert plan.actions.shape == (6, 1)
+    assert plan.population.shape == (12, 6, 1) and plan.scores.shape == (12,)
+    assert plan.rollout.states.shape == (1, 6, 4)
+    assert agent.last_history.obs.shape == (1, 2, 4)
+    assert plan.model_steps == 12 * 6
+
+
+def test_refit_schedules():
+    def fits(params):
+        env = make_env("Pendulum-v1", seed=0)  # 200-step episodes
+        agent = make_agent("dfm", env, 0, {"population": 4, "horizon": 3, **params})
+        env.reset(seed=0)
+        agent.learn(1000)
+        return agent.model.n_fits
+
+    assert fits({}) == 10  # every 100 steps (episode ends fall on multiples of 100)
+    assert fits({"refit_interval": 250, "refit_on_episode_end": False}) == 4
+    assert fits({"refit": "growing", "refit_growth": 0.5, "refit_on_episode_end": False}) < 10
+
+
+def test_same_seed_same_returns_box_actions():
+    params = {"population": 16, "horizon": 8}
+    a = train("dfm", "Pendulum-v1", 700, seed=4, params=params)
+    b = train("dfm", "Pendulum-v1", 700, seed=4, params=params)
+    pd.testing.assert_frame_equal(a, b)
+
+
+@pytest.mark.slow
+def test_faithful_agent_learns_cartpole_within_5000_steps():
+    # the original's mean at 5k steps was ~250; seed 0 gives ~250 here, the bar is 150
+    df = train("dfm", "CartPole-v1", 5000, seed=0)
+    last5 = df[~df["cut"]]["return"].tail(5).mean()
+    rand = train("random", "CartPole-v1", 5000, seed=0)["return"].mean()
+    assert last5 >= 150, last5
+    assert rand < 40
+    assert np.isfinite(last5)

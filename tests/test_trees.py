@@ -1,0 +1,92 @@
+"""The compiled tree path against scikit-learn's own predict (bit-for-bit)."""
+
+import numpy as np
+import pytest
+from sklearn.ensemble import ExtraTreesRegressor, RandomForestRegressor
+from sklearn.tree import DecisionTreeClassifier, DecisionTreeRegressor
+
+from fml.agents import make_agent
+from fml.envs import make_env
+from fml.models import trees
+
+
+def _data(n=2000, d=6, seed=0):
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(n, d))
+    X[:, 0] = np.round(X[:, 0], 1)  # ties and repeated values
+    y = np.sin(X[:, 0]) + X[:, 1] * X[:, 2] + 0.1 * rng.normal(size=n)
+    return X, y
+
+
+@pytest.mark.parametrize(
+    "est",
+    [
+        DecisionTreeRegressor(random_state=0),
+        DecisionTreeRegressor(max_depth=4, random_state=1),
+        RandomForestRegressor(n_estimators=7, random_state=0),
+        ExtraTreesRegressor(n_estimators=5, random_state=0),
+    ],
+    ids=["tree", "shallow", "forest", "extra"],
+)
+def test_compiled_predict_equals_sklearn(est):
+    X, y = _data()
+    est.fit(X[:1500], y[:1500])
+    packed = trees.pack([est])
+    Xq = np.concatenate([X[1500:], X[:200]])  # held-out and training points
+    got = trees.predict(packed, Xq)[:, 0]
+    np.testing.assert_array_equal(got, est.predict(Xq))
+
+
+def test_compiled_classifier_matches_predict():
+    X, y = _data()
+    clf = DecisionTreeClassifier(max_depth=6, random_state=0).fit(X, y > 0.5)
+    packed = trees.pack([clf])
+    p = trees.predict(packed, X)[:, 0]
+    np.testing.assert_array_equal(p > 0.5, clf.predict(X))
+
+
+def test_inputs_near_float32_rounding_follow_sklearn():
+    # thresholds sit at midpoints; queries just around them must go the way sklearn sends them
+    X, y = _data(500, 3)
+    est = DecisionTreeRegressor(random_state=0).fit(X, y)
+    thr = est.tree_.threshold[est.tree_.feature >= 0]
+    feat = est.tree_.feature[est.tree_.feature >= 0]
+    Q = np.repeat(X[:1], len(thr) * 3, axis=0).copy()
+    for k, (f, t) in enumerate(zip(feat, thr, strict=True)):
+        Q[3 * k, f] = t
+        Q[3 * k + 1, f] = np.nextafter(t, np.inf)
+        Q[3 * k + 2, f] = np.nextafter(t, -np.inf)
+    np.testing.assert_array_equal(trees.predict(trees.pack([est]), Q)[:, 0], est.predict(Q))
+
+
+def test_compiled_equals_sklearn_on_a_model_fitted_in_a_real_run():
+    env = make_env("CartPole-v1", seed=0)
+    agent = make_agent("dfm", env, 0, {"population": 20, "horizon": 10})
+    env.reset(seed=0)
+    agent.learn(600)
+    model = agent.model
+    assert model.packed is not None and model.n_fits > 1
+    X = model.X
+    for j, est in enumerate(model.estimators):
+        np.testing.assert_array_equal(trees.predict(model.packed, X)[:, j], est.predict(X))
+    # fused rollout == per-step sklearn predict, over a population of plans
+    hist = agent.history()
+    plans = agent.spec.sample(np.random.default_rng(1), (30, 15))
+    fast = model.rollout(hist, plans)
+    slow = model._rollout_predict(hist.repeat(30), plans)
+    np.testing.assert_array_equal(fast.states, slow.states)
+    np.testing.assert_array_equal(fast.rewards, slow.rewards)
+
+
+def test_parallel_rollout_equals_serial():
+    env = make_env("Pendulum-v1", seed=0)
+    agent = make_agent("dfm", env, 0, {"population": 10, "horizon": 5})
+    env.reset(seed=0)
+    agent.learn(400)
+    packed = agent.model.packed
+    plans = agent.spec.sample(np.random.default_rng(2), (37, 12))  # not a multiple of the lanes
+    hist = agent.history().repeat(37)
+    serial = trees.rollout(packed, hist.obs, hist.act, plans, False, 3, -1, threads=1)
+    parallel = trees.rollout(packed, hist.obs, hist.act, plans, False, 3, -1, threads=2)
+    for s, p in zip(serial, parallel, strict=True):
+        np.testing.assert_array_equal(s, p)
