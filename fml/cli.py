@@ -113,6 +113,27 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from fml.experiment.sweep import sweep
+
+    store = Path(args.store).resolve() if args.store else None
+    report = sweep(args.file, store=store, n_jobs=args.n_jobs, scheduler=args.scheduler,
+                   progress=not args.quiet)  # fmt: skip
+    print(report.summary())
+    return 0 if report.ok else 1
+
+
+def _cmd_store(args: argparse.Namespace) -> int:
+    from fml.experiment.store import ResultsStore
+    from fml.paths import RESULTS_DIR
+
+    index = ResultsStore(Path(args.dir) if args.dir else RESULTS_DIR).index()
+    with pd.option_context("display.width", 160, "display.max_columns", 20,
+                           "display.max_colwidth", 60):  # fmt: skip
+        print(index.drop(columns=["created"]).to_string(index=False) if len(index) else "empty")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m fml", description="Forward model learning for motion control: a study."
@@ -132,6 +153,16 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--params", help="YAML file of agent parameters (--set wins over it)")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.set_defaults(func=_cmd_train)
+    w = sub.add_parser("sweep", help="run or resume a sweep from a params file")
+    w.add_argument("file", help="sweep params file (YAML)")
+    w.add_argument("--store", help="results folder (default: the file's 'store' or results/)")
+    w.add_argument("--n-jobs", type=int, help="local worker processes (default: all cores)")
+    w.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786")
+    w.add_argument("--quiet", action="store_true", help="no progress bar")
+    w.set_defaults(func=_cmd_sweep)
+    st = sub.add_parser("store", help="list the runs in a results store")
+    st.add_argument("dir", nargs="?", help="results folder (default: results/)")
+    st.set_defaults(func=_cmd_store)
     r = sub.add_parser("reproduce", help="run the small default study and print its table")
     r.add_argument("--steps", type=int, default=3000, help="steps per run")
     r.add_argument("--seeds", type=int, default=2, help="number of seeds (0..N-1)")

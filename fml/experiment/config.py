@@ -1,0 +1,213 @@
+"""Params files for sweeps: read with YAML's safe loader, validated before any run starts.
+
+A sweep file::
+
+    tasks: [CartPole-v1, Pendulum-v1]     # study names, paper names or gymnasium ids
+    agents:                               # agent -> overrides, or a list of override sets
+      random: {}
+      dfm: [{horizon: 20}, {horizon: 40}]
+    seeds: [0, 1, 2]
+    steps: 5000
+    # optional:
+    name: my-sweep
+    store: results/my-sweep               # relative paths are relative to the project root
+    n_jobs: 2                             # local processes (default: all cores)
+    scheduler: tcp://host:8786            # run on a Dask cluster instead
+    skip_incompatible: true               # drop agent/task pairs whose action spaces differ
+
+Every error names the file and the key, and says what is accepted.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fml.agents import AGENTS, space_kind
+from fml.envs import UnknownTaskError, check_task, make_env
+from fml.paths import PROJECT_ROOT, RESULTS_DIR
+from fml.registry import UnknownNameError
+from fml.settings import ConfigError, as_dict, unknown_key_error
+
+SWEEP_KEYS = {
+    "tasks": "list of task names",
+    "agents": "mapping of agent name to overrides (a mapping, or a list of mappings)",
+    "seeds": "list of non-negative integers",
+    "steps": "positive integer step budget per run",
+    "name": "label of the sweep",
+    "store": "results folder",
+    "n_jobs": "local worker processes (positive integer)",
+    "scheduler": "Dask scheduler address, e.g. tcp://host:8786",
+    "skip_incompatible": "true/false: skip agent-task pairs whose action spaces differ",
+}
+REQUIRED_KEYS = ("tasks", "agents", "seeds", "steps")
+
+
+@dataclass(frozen=True)
+class RunRequest:
+    """One run of a sweep, fully resolved and validated."""
+
+    task: str
+    """Gymnasium id of the task."""
+    agent: str
+    """Agent registry name."""
+    params: dict
+    """The overrides as written (kept for display)."""
+    config: dict
+    """The agent's full config after overrides (plain dict)."""
+    seed: int
+    """Run seed."""
+    steps: int
+    """Step budget."""
+
+    @property
+    def config_hash(self) -> str:
+        """Hash of everything that defines the run except the seed."""
+        payload = {"task": self.task, "agent": self.agent, "config": self.config,
+                   "steps": self.steps}  # fmt: skip
+        blob = json.dumps(payload, sort_keys=True, default=str).encode()
+        return hashlib.sha256(blob).hexdigest()[:16]
+
+    @property
+    def run_id(self) -> str:
+        """File-name-safe identity: task, agent, config hash, seed."""
+        task = self.task.replace("/", "-")
+        return f"{task}__{self.agent}__{self.config_hash}__s{self.seed}"
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """A validated sweep."""
+
+    source: str
+    """Where it came from (file path or ``<dict>``)."""
+    runs: tuple[RunRequest, ...]
+    """Every run, in a stable order (task, agent, config, seed)."""
+    store: Path
+    """Results folder."""
+    name: str = "sweep"
+    """Label of the sweep."""
+    n_jobs: int | None = None
+    """Local worker processes (None: all cores)."""
+    scheduler: str | None = None
+    """Dask scheduler address, or None for local processes."""
+    skipped: tuple[str, ...] = field(default_factory=tuple)
+    """Agent/task pairs left out because their action spaces differ."""
+
+
+def _err(where: str, key: str, msg: str) -> ConfigError:
+    return ConfigError(f"{where}: {key}: {msg}")
+
+
+def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> SweepConfig:
+    """Read and validate a sweep from a YAML file or a mapping; ``overrides`` win over the file."""
+    if isinstance(source, Mapping):
+        where, data = "<dict>", dict(source)
+    else:
+        where = str(source)
+        try:
+            data = yaml.safe_load(Path(source).read_text())
+        except OSError as exc:
+            raise ConfigError(f"{where}: cannot read: {exc}") from exc
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{where}: not valid YAML: {exc}") from exc
+        if not isinstance(data, dict):
+            raise ConfigError(f"{where}: a sweep file must be a mapping of keys, got {data!r}")
+    data.update({k: v for k, v in overrides.items() if v is not None})
+    for key in data:
+        if key not in SWEEP_KEYS:
+            raise unknown_key_error(key, list(SWEEP_KEYS), where)
+    for key in REQUIRED_KEYS:
+        if key not in data:
+            raise _err(where, key, f"missing; expected {SWEEP_KEYS[key]}")
+
+    tasks = data["tasks"]
+    if not isinstance(tasks, list) or not tasks or not all(isinstance(t, str) for t in tasks):
+        raise _err(where, "tasks", f"expected {SWEEP_KEYS['tasks']}, got {tasks!r}")
+    task_ids = []
+    for t in tasks:
+        try:
+            task_ids.append(check_task(t))
+        except UnknownTaskError as exc:
+            raise _err(where, "tasks", str(exc)) from None
+
+    seeds = data["seeds"]
+    if (
+        not isinstance(seeds, list)
+        or not seeds
+        or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
+    ):
+        raise _err(where, "seeds", f"expected {SWEEP_KEYS['seeds']}, got {seeds!r}")
+    if len(set(seeds)) != len(seeds):
+        raise _err(where, "seeds", f"repeated seeds in {seeds!r}")
+
+    steps = data["steps"]
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps <= 0:
+        raise _err(where, "steps", f"expected {SWEEP_KEYS['steps']}, got {steps!r}")
+
+    n_jobs = data.get("n_jobs")
+    if n_jobs is not None and (
+        isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs < 1
+    ):
+        raise _err(where, "n_jobs", f"expected {SWEEP_KEYS['n_jobs']}, got {n_jobs!r}")
+    scheduler = data.get("scheduler")
+    if scheduler is not None and not isinstance(scheduler, str):
+        raise _err(where, "scheduler", f"expected {SWEEP_KEYS['scheduler']}, got {scheduler!r}")
+    skip = data.get("skip_incompatible", True)
+    if not isinstance(skip, bool):
+        raise _err(where, "skip_incompatible", f"expected true or false, got {skip!r}")
+
+    agents = data["agents"]
+    if not isinstance(agents, Mapping) or not agents:
+        raise _err(where, "agents", f"expected {SWEEP_KEYS['agents']}, got {agents!r}")
+    kinds = {}
+    for t in task_ids:
+        env = make_env(t)
+        kinds[t] = space_kind(env.action_space)
+        env.close()
+
+    runs: list[RunRequest] = []
+    skipped: list[str] = []
+    for name, variants in agents.items():
+        key = f"agents.{name}"
+        try:
+            entry = AGENTS.get(name)
+        except UnknownNameError as exc:
+            raise _err(where, "agents", str(exc)) from None
+        if variants is None:
+            variants = [{}]
+        elif isinstance(variants, Mapping):
+            variants = [variants]
+        if not isinstance(variants, list) or not all(isinstance(v, Mapping) for v in variants):
+            raise _err(where, key, f"expected a mapping or a list of mappings, got {variants!r}")
+        for params in variants:
+            try:
+                config = entry.make_config(dict(params))
+            except ConfigError as exc:
+                raise _err(where, key, str(exc)) from None
+            for t in task_ids:
+                if kinds[t] not in entry.meta.get("spaces", ()):
+                    if not skip:
+                        raise _err(where, key, f"agent {name!r} cannot act in {t} ({kinds[t]})")
+                    skipped.append(f"{name} on {t} ({kinds[t]} actions)")
+                    continue
+                for s in seeds:
+                    runs.append(RunRequest(t, name, dict(params), as_dict(config), s, steps))
+    store = Path(data.get("store") or RESULTS_DIR)
+    if not store.is_absolute():
+        store = PROJECT_ROOT / store
+    return SweepConfig(
+        source=where,
+        runs=tuple(runs),
+        store=store,
+        name=str(data.get("name", Path(where).stem if where != "<dict>" else "sweep")),
+        n_jobs=n_jobs,
+        scheduler=scheduler,
+        skipped=tuple(dict.fromkeys(skipped)),
+    )
