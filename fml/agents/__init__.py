@@ -56,6 +56,8 @@ def make_agent(
     entry = AGENTS.get(name)
     check_agent_for(name, env.action_space)
     config = params if isinstance(params, entry.config_cls) else entry.make_config(params)
+    if "check" in entry.meta:
+        entry.meta["check"](config, env)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     return entry.factory(env, rng, config)
 

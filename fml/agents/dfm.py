@@ -24,6 +24,7 @@ import numpy as np
 
 from fml.agents.base import StepAgent
 from fml.models import DecomposedForwardModel, ModelConfig
+from fml.models.simulator import SimulatorModel
 from fml.planners import PLANNERS
 from fml.settings import ConfigError, apply_overrides, unknown_key_error
 from fml.types import History, Plan
@@ -35,6 +36,9 @@ class DFMConfig:
 
     planner: str = "rhea"
     """Registry name of the planner."""
+    world: Literal["learned", "simulator"] = "learned"
+    """Plan on the learned model, or on the true simulator (to judge planners apart from models;
+    classic-control and MuJoCo tasks only)."""
     refit: Literal["fixed", "growing"] = "fixed"
     """Refit schedule: every ``refit_interval`` steps, or an interval growing with the data."""
     refit_interval: int = 100
@@ -112,6 +116,9 @@ class ForwardModelAgent(StepAgent):
         self.config = config or DFMConfig()
         m = self.config.model.memory
         self.model = DecomposedForwardModel(self.obs_dim, self.spec.act_dim, self.config.model, rng)
+        self.world = self.model
+        if self.config.world == "simulator":
+            self.world = SimulatorModel(env.spec.id if env.spec else "")
         self.planner = PLANNERS.get(self.config.planner).factory(
             self.spec, self.config.planner_config
         )
@@ -137,11 +144,11 @@ class ForwardModelAgent(StepAgent):
 
     # -- acting ----------------------------------------------------------------------------------
     def act(self, obs: np.ndarray) -> np.ndarray:
-        if not self.model.is_fitted:
+        if not self.world.is_fitted:
             return self.spec.sample(self.rng, ())
         t0 = time.perf_counter()
         hist = self.history()
-        plan = self.planner.plan(self.model, hist, self.rng)
+        plan = self.planner.plan(self.world, hist, self.rng)
         self.plan_seconds += time.perf_counter() - t0
         self.decisions += 1
         self.model_steps += plan.model_steps
@@ -150,9 +157,10 @@ class ForwardModelAgent(StepAgent):
 
     def observe(self, obs, action, reward, next_obs, terminated, truncated) -> None:
         ended = terminated or truncated
-        x = np.concatenate([self._obs_hist.ravel(), self._act_hist.ravel(), action])
-        self.model.add(x, obs, next_obs, reward, terminated, ended)
-        self._since_fit += 1
+        if self.config.world == "learned":
+            x = np.concatenate([self._obs_hist.ravel(), self._act_hist.ravel(), action])
+            self.model.add(x, obs, next_obs, reward, terminated, ended)
+            self._since_fit += 1
         # slide the window
         if self.memory > 1:
             self._obs_hist[:-1] = self._obs_hist[1:]
@@ -183,6 +191,26 @@ class ForwardModelAgent(StepAgent):
         }
 
 
+def check_for_env(config: DFMConfig, env: gym.Env) -> None:
+    """Raise before any compute if the planner or the world cannot serve ``env``."""
+    from fml.agents import space_kind
+    from fml.models.simulator import SETTERS
+
+    kind = space_kind(env.action_space)
+    entry = PLANNERS.get(config.planner)
+    if kind not in entry.meta.get("spaces", ()):
+        raise ConfigError(
+            f"dfm: planner={config.planner!r} supports {list(entry.meta['spaces'])} actions, "
+            f"not {kind}; planners for {kind} actions: "
+            f"{[e.name for e in PLANNERS if kind in e.meta.get('spaces', ())]}"
+        )
+    task = env.spec.id if env.spec else "?"
+    if config.world == "simulator" and task not in SETTERS:
+        raise ConfigError(
+            f"dfm: world='simulator' cannot set the state of {task!r}; supported: {sorted(SETTERS)}"
+        )
+
+
 def _register() -> None:
     from fml.agents import AGENTS
 
@@ -192,6 +220,7 @@ def _register() -> None:
         DFMConfig,
         "forward model learning: decomposed decision-tree model + RHEA (the paper's agent)",
         configure=configure,
+        check=check_for_env,
         spaces=("discrete", "box"),
     )
 

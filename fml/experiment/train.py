@@ -102,6 +102,8 @@ def prepare(
     env = make_env(env_id)
     try:
         check_agent_for(agent, env.action_space)
+        if "check" in entry.meta:
+            entry.meta["check"](config, env)
     finally:
         env.close()
     return RunSpec(task=env_id, agent=agent, steps=steps, seed=seed, config=config)

@@ -42,3 +42,39 @@ def clip_plans(spec: ActionSpec, plans: np.ndarray) -> np.ndarray:
     if spec.discrete:
         return plans
     return np.clip(plans, spec.low, spec.high)
+
+
+def population_for(budget: int, horizon: int, iterations: int, default: int) -> int:
+    """Plans per iteration: ``default`` without a budget, else as many as ``budget`` affords.
+
+    A budget (model steps per decision) smaller than one iteration's single plan is an error.
+    """
+    if budget <= 0:
+        return default
+    pop = budget // (horizon * iterations)
+    if pop < 1:
+        raise ValueError(
+            f"budget {budget} is too small for horizon {horizon} x {iterations} iteration(s)"
+        )
+    return pop
+
+
+def check_common(config) -> None:
+    """Validate the fields most planners share (horizon, discount, budget, population)."""
+    if getattr(config, "horizon", 1) < 1:
+        raise ValueError(f"horizon must be >= 1, got {config.horizon}")
+    if not 0.0 < getattr(config, "discount", 1.0) <= 1.0:
+        raise ValueError(f"discount must be in (0, 1], got {config.discount}")
+    if getattr(config, "budget", 0) < 0:
+        raise ValueError(f"budget must be >= 0, got {config.budget}")
+    if getattr(config, "population", 1) < 1:
+        raise ValueError(f"population must be >= 1, got {config.population}")
+
+
+def best_of(
+    plans: np.ndarray, scores: np.ndarray, roll: Rollout
+) -> tuple[np.ndarray, float, Rollout]:
+    """The best plan of a population, its score and its (batch-1) rollout."""
+    i = int(np.argmax(scores))
+    sub = Rollout(roll.states[i : i + 1], roll.rewards[i : i + 1], roll.terminated[i : i + 1])
+    return plans[i].copy(), float(scores[i]), sub

@@ -20,7 +20,7 @@ from typing import Literal
 
 import numpy as np
 
-from fml.planners.base import PLANNERS, clip_plans, evaluate, random_plans
+from fml.planners.base import PLANNERS, clip_plans, evaluate, population_for, random_plans
 from fml.types import ActionSpec, ForwardModel, History, Plan, Rollout
 
 
@@ -48,6 +48,9 @@ class RHEAConfig:
     """Std of the Gaussian mutation as a fraction of each action dimension's range."""
     shift: bool = True
     """Warm-start each decision from the previous best plan shifted by one step."""
+    budget: int = 0
+    """Model steps per decision; when > 0 it sets the population (budget // (horizon x
+    generations)), overriding ``population``."""
 
     def __post_init__(self) -> None:
         for name in ("horizon", "population", "generations"):
@@ -57,7 +60,10 @@ class RHEAConfig:
             raise ValueError(f"mutation_rate must be in [0, 1], got {self.mutation_rate}")
         if not 0.0 < self.discount <= 1.0:
             raise ValueError(f"discount must be in (0, 1], got {self.discount}")
-        if not 0 <= self.elitism < self.population:
+        if self.budget < 0:
+            raise ValueError(f"budget must be >= 0, got {self.budget}")
+        pop = population_for(self.budget, self.horizon, self.generations, self.population)
+        if not 0 <= self.elitism < pop:
             raise ValueError(f"elitism must be in [0, population), got {self.elitism}")
         if self.sigma <= 0:
             raise ValueError(f"sigma must be > 0, got {self.sigma}")
@@ -71,6 +77,8 @@ class RHEA:
         self.config = config or RHEAConfig()
         if self.config.mutation == "gaussian" and spec.discrete:
             raise ValueError("gaussian mutation needs a box action space")
+        c = self.config
+        self.population = population_for(c.budget, c.horizon, c.generations, c.population)
         self._best: np.ndarray | None = None
 
     def reset(self) -> None:
@@ -80,7 +88,7 @@ class RHEA:
     def budget(self) -> int:
         """Model steps per decision."""
         c = self.config
-        return c.generations * c.population * c.horizon
+        return c.generations * self.population * c.horizon
 
     def _base(self, rng: np.random.Generator) -> np.ndarray:
         c = self.config
@@ -108,7 +116,7 @@ class RHEA:
         self, pop: np.ndarray, scores: np.ndarray, rng: np.random.Generator
     ) -> np.ndarray:
         """Tournament-selected (and optionally crossed-over) parents, before mutation."""
-        n = self.config.population
+        n = self.population
         idx = rng.integers(0, len(pop), size=(n, 2))
         first = np.where(scores[idx[:, 0]] >= scores[idx[:, 1]], idx[:, 0], idx[:, 1])
         if not self.config.crossover:
@@ -126,7 +134,7 @@ class RHEA:
         steps = 0
         for g in range(c.generations):
             if g == 0:
-                children = self._mutate(np.repeat(base[None], c.population, axis=0), rng)
+                children = self._mutate(np.repeat(base[None], self.population, axis=0), rng)
                 if c.elitism > 0:
                     children[0] = base
             else:
