@@ -11,7 +11,10 @@ from fml.experiment import train
 from fml.types import Agent
 
 # small settings that keep every agent's contract run to seconds
-TINY = {"dfm": {"population": 10, "horizon": 5}}
+TINY = {
+    "dfm": {"population": 10, "horizon": 5},
+    "sac": {"net_arch": [32, 32], "batch_size": 32, "learning_starts": 100},
+}
 
 
 def _tasks(entry):

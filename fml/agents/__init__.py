@@ -65,6 +65,29 @@ def make_agent(
 def _register_builtin() -> None:
     # Import for the side effect of registration; kept at the bottom to avoid import cycles.
     from fml.agents import dfm  # noqa: F401
+    from fml.agents.cem import CEMAgent, CEMAgentConfig
+    from fml.agents.naf import NAFAgent, NAFConfig
+    from fml.agents.sarsa import SarsaAgent, SarsaConfig
+    from fml.agents.sb3 import DQNConfig, PPOConfig, SACConfig, make_dqn, make_ppo, make_sac
+
+    AGENTS.register("dqn", make_dqn, DQNConfig,
+                    "DQN (stable-baselines3) configured like the original, Boltzmann exploration",
+                    spaces=("discrete",))  # fmt: skip
+    AGENTS.register("sarsa", lambda env, rng, c: SarsaAgent(env, rng, c), SarsaConfig,
+                    "deep SARSA (torch), MLP 512-256-64, Boltzmann exploration",
+                    spaces=("discrete",))  # fmt: skip
+    AGENTS.register("cem", lambda env, rng, c: CEMAgent(env, rng, c), CEMAgentConfig,
+                    "cross-entropy policy search over softmax-MLP weights (keras-rl's CEM)",
+                    spaces=("discrete",))  # fmt: skip
+    AGENTS.register("naf", lambda env, rng, c: NAFAgent(env, rng, c), NAFConfig,
+                    "normalized advantage functions (torch), continuous Q-learning",
+                    spaces=("box",))  # fmt: skip
+    AGENTS.register("ppo", make_ppo, PPOConfig,
+                    "PPO (stable-baselines3), per-task hyperparameters in params/agents/ppo.yaml",
+                    spaces=("discrete", "box"))  # fmt: skip
+    AGENTS.register("sac", make_sac, SACConfig,
+                    "SAC (stable-baselines3), per-task hyperparameters in params/agents/sac.yaml",
+                    spaces=("box",))  # fmt: skip
 
 
 _register_builtin()

@@ -15,6 +15,7 @@ import time
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 from tqdm.auto import tqdm
 
 
@@ -89,3 +90,39 @@ class EpisodeRecorder(gym.Wrapper):
         if self._len > 0:
             self._record(terminated=False, cut=True)
         self._bar.close()
+
+
+class TrajectoryRecorder(gym.Wrapper):
+    """Keep every step's observation, action and reward, as :class:`fml.analysis.model_error.Trajectory`
+    episodes (``trajectories``, finished episodes only)."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self.trajectories: list = []
+        self._obs: list = []
+        self._act: list = []
+        self._rew: list = []
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self._obs, self._act, self._rew = [np.asarray(obs, dtype=np.float64).ravel()], [], []
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._act.append(np.asarray(action, dtype=np.float64).reshape(-1))
+        self._rew.append(float(reward))
+        self._obs.append(np.asarray(obs, dtype=np.float64).ravel())
+        if terminated or truncated:
+            from fml.analysis.model_error import Trajectory
+
+            self.trajectories.append(
+                Trajectory(
+                    np.array(self._obs),
+                    np.array(self._act),
+                    np.array(self._rew),
+                    bool(terminated),
+                    bool(truncated),
+                )  # fmt: skip
+            )
+        return obs, reward, terminated, truncated, info

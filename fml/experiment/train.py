@@ -20,7 +20,7 @@ import pandas as pd
 
 from fml.agents import AGENTS, check_agent_for, make_agent
 from fml.envs import check_task, make_env
-from fml.experiment.recorder import BudgetExhausted, EpisodeRecorder
+from fml.experiment.recorder import BudgetExhausted, EpisodeRecorder, TrajectoryRecorder
 from fml.settings import ConfigError, as_dict
 
 EPISODE_COLUMNS = [
@@ -72,6 +72,8 @@ class RunResult:
     episodes: pd.DataFrame
     wall_seconds: float
     timings: dict[str, float] = field(default_factory=dict)
+    agent: Any = None
+    trajectories: list = field(default_factory=list)
 
 
 def check_steps(steps: Any, key: str = "steps") -> int:
@@ -114,9 +116,16 @@ def agent_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
 
 
-def run(spec: RunSpec, progress: bool = False) -> RunResult:
-    """Train ``spec.agent`` on ``spec.task`` for exactly ``spec.steps`` steps; record episodes."""
+def run(spec: RunSpec, progress: bool = False, keep_agent: bool = False) -> RunResult:
+    """Train ``spec.agent`` on ``spec.task`` for exactly ``spec.steps`` steps; record episodes.
+
+    With ``keep_agent`` the trained agent is kept on the result (``result.agent``) and every
+    step's data as trajectories (``result.trajectories``), for notebooks that look inside.
+    """
     env = make_env(spec.task, seed=spec.seed)
+    traj = None
+    if keep_agent:
+        env = traj = TrajectoryRecorder(env)
     recorder = EpisodeRecorder(
         env, spec.steps, spec.seed, progress=progress, desc=f"{spec.agent} on {spec.task}"
     )
@@ -139,7 +148,11 @@ def run(spec: RunSpec, progress: bool = False) -> RunResult:
     )
     timings = {"env": recorder.env_seconds}
     timings.update(getattr(agent, "timings", dict)())
-    return RunResult(spec=spec, episodes=table, wall_seconds=wall, timings=timings)
+    result = RunResult(spec=spec, episodes=table, wall_seconds=wall, timings=timings)
+    if keep_agent:
+        result.agent = agent
+        result.trajectories = traj.trajectories
+    return result
 
 
 def train(

@@ -1,0 +1,231 @@
+"""stable-baselines3 agents on the study's protocol: DQN (as the original's), PPO and SAC.
+
+- ``dqn``: SB3's DQN configured like the original keras-rl agent (MLP 16-16-16, replay 50k, soft
+  target update 1e-2 every step, Adam 1e-3, gamma 0.99, learning from step 10, batch 32), with
+  **Boltzmann exploration** (softmax of Q / tau, tau 1) as the original used; SB3's own
+  epsilon-greedy is ``exploration=epsilon``.
+- ``ppo``, ``sac``: today's references. Their per-task hyperparameters live in
+  ``params/agents/{ppo,sac}.yaml`` (rl-zoo style), not in code; a field set explicitly wins.
+
+Training runs through the recorder wrapper like every agent; a rollout-based agent that would
+overshoot the budget is stopped exactly at it by the wrapper.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from functools import cache
+from typing import Any, Literal
+
+import gymnasium as gym
+import numpy as np
+import yaml
+
+from fml.agents.torch_utils import setup_torch
+from fml.paths import PARAMS_DIR
+
+
+class _SB3Agent:
+    """Adapter: the Agent protocol over an SB3 model."""
+
+    def __init__(self, env: gym.Env, model: Any):
+        self.env = env
+        self.model = model
+
+    def learn(self, total_timesteps: int, callback: Any = None, progress_bar: bool = False):
+        self.model.learn(
+            total_timesteps=int(total_timesteps), callback=callback, progress_bar=False
+        )
+        return self
+
+    def predict(self, observation: np.ndarray, deterministic: bool = True):
+        action, state = self.model.predict(observation, deterministic=deterministic)
+        return action, state
+
+
+# -- DQN ------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class DQNConfig:
+    """Hyperparameters of DQN (defaults: the original's keras-rl agent)."""
+
+    net_arch: tuple[int, ...] = (16, 16, 16)
+    """Hidden layers of the Q-network."""
+    buffer_size: int = 50_000
+    """Replay memory size."""
+    learning_starts: int = 10
+    """Steps of random actions before learning."""
+    batch_size: int = 32
+    """Minibatch size."""
+    tau: float = 0.01
+    """Soft target update rate."""
+    target_update_interval: int = 1
+    """Steps between target updates."""
+    learning_rate: float = 1e-3
+    """Adam learning rate."""
+    gamma: float = 0.99
+    """Discount factor."""
+    train_freq: int = 1
+    """Steps between gradient steps."""
+    exploration: Literal["boltzmann", "epsilon"] = "boltzmann"
+    """Boltzmann (softmax of Q / tau; the original's) or SB3's epsilon-greedy."""
+    boltzmann_tau: float = 1.0
+    """Temperature of the Boltzmann policy."""
+    exploration_fraction: float = 0.1
+    """Epsilon-greedy: share of training over which epsilon decays."""
+    exploration_final_eps: float = 0.05
+    """Epsilon-greedy: final epsilon."""
+    torch_threads: int = 1
+    """CPU threads for torch."""
+
+    def __post_init__(self) -> None:
+        if self.boltzmann_tau <= 0:
+            raise ValueError(f"boltzmann_tau must be > 0, got {self.boltzmann_tau}")
+
+
+def _boltzmann_dqn_class():
+    import torch as th
+    from stable_baselines3 import DQN
+
+    class BoltzmannDQN(DQN):
+        """DQN whose exploration samples actions from softmax(Q / tau)."""
+
+        boltzmann_tau: float = 1.0
+
+        def predict(self, observation, state=None, episode_start=None, deterministic=False):
+            if deterministic:
+                return self.policy.predict(observation, state, episode_start, True)
+            obs_t, vectorized = self.policy.obs_to_tensor(observation)
+            with th.no_grad():
+                q = self.q_net(obs_t).cpu().numpy().astype(np.float64)
+            z = np.clip(q / self.boltzmann_tau, -500.0, 500.0)
+            p = np.exp(z - z.max(axis=1, keepdims=True))
+            p /= p.sum(axis=1, keepdims=True)
+            actions = np.array([np.random.choice(p.shape[1], p=row) for row in p])
+            return (actions if vectorized else actions[0]), state
+
+    return BoltzmannDQN
+
+
+def make_dqn(env: gym.Env, rng: np.random.Generator, config: DQNConfig) -> _SB3Agent:
+    from stable_baselines3 import DQN
+
+    seed = setup_torch(rng, config.torch_threads)
+    boltz = config.exploration == "boltzmann"
+    cls = _boltzmann_dqn_class() if boltz else DQN
+    model = cls(
+        "MlpPolicy", env, learning_rate=config.learning_rate, buffer_size=config.buffer_size,
+        learning_starts=config.learning_starts, batch_size=config.batch_size, tau=config.tau,
+        gamma=config.gamma, train_freq=config.train_freq, gradient_steps=1,
+        target_update_interval=config.target_update_interval,
+        exploration_fraction=config.exploration_fraction,
+        exploration_initial_eps=0.0 if boltz else 1.0,
+        exploration_final_eps=0.0 if boltz else config.exploration_final_eps,
+        policy_kwargs={"net_arch": list(config.net_arch)}, seed=seed, device="cpu", verbose=0,
+    )  # fmt: skip
+    if boltz:
+        model.boltzmann_tau = config.boltzmann_tau
+    return _SB3Agent(env, model)
+
+
+# -- PPO and SAC: hyperparameters from params files -------------------------------------------------
+@cache
+def zoo(algo: str) -> dict[str, dict]:
+    """Per-task hyperparameters of ``algo`` from ``params/agents/<algo>.yaml``."""
+    path = PARAMS_DIR / "agents" / f"{algo}.yaml"
+    return yaml.safe_load(path.read_text()) or {}
+
+
+def _resolve(algo: str, task: str, config: Any) -> dict[str, Any]:
+    """Explicit config fields win over the task's params-file entry; None means 'not set'."""
+    table = zoo(algo)
+    base = dict(table.get("default") or {})
+    base.update(table.get(task) or {})
+    out = {}
+    for f in fields(config):
+        if f.name == "torch_threads":
+            continue
+        v = getattr(config, f.name)
+        if v is None:
+            v = base.get(f.name)
+        if v is not None:
+            out[f.name] = v
+    unknown = set(base) - {f.name for f in fields(config)}
+    if unknown:
+        raise ValueError(f"params/agents/{algo}.yaml [{task}]: unknown keys {sorted(unknown)}")
+    if "net_arch" in out:
+        out["policy_kwargs"] = {"net_arch": list(out.pop("net_arch"))}
+    return out
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """PPO hyperparameters; None: from ``params/agents/ppo.yaml`` for the task, else SB3's."""
+
+    n_steps: int | None = None
+    """Rollout length per update."""
+    batch_size: int | None = None
+    """Minibatch size."""
+    n_epochs: int | None = None
+    """Optimisation epochs per update."""
+    gamma: float | None = None
+    """Discount factor."""
+    gae_lambda: float | None = None
+    """GAE lambda."""
+    ent_coef: float | None = None
+    """Entropy bonus."""
+    learning_rate: float | None = None
+    """Adam learning rate (constant)."""
+    clip_range: float | None = None
+    """PPO clip range."""
+    use_sde: bool | None = None
+    """State-dependent exploration (box actions)."""
+    sde_sample_freq: int | None = None
+    """Resample the SDE noise every n steps."""
+    net_arch: tuple[int, ...] | None = None
+    """Hidden layers of policy and value networks."""
+    torch_threads: int = 1
+    """CPU threads for torch."""
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """SAC hyperparameters; None: from ``params/agents/sac.yaml`` for the task, else SB3's."""
+
+    learning_rate: float | None = None
+    """Adam learning rate."""
+    buffer_size: int | None = None
+    """Replay memory size."""
+    learning_starts: int | None = None
+    """Steps of random actions before learning."""
+    batch_size: int | None = None
+    """Minibatch size."""
+    tau: float | None = None
+    """Soft target update rate."""
+    gamma: float | None = None
+    """Discount factor."""
+    train_freq: int | None = None
+    """Steps between updates."""
+    net_arch: tuple[int, ...] | None = None
+    """Hidden layers of actor and critics."""
+    torch_threads: int = 1
+    """CPU threads for torch."""
+
+
+def _task(env: gym.Env) -> str:
+    return env.spec.id if env.spec else ""
+
+
+def make_ppo(env: gym.Env, rng: np.random.Generator, config: PPOConfig) -> _SB3Agent:
+    from stable_baselines3 import PPO
+
+    seed = setup_torch(rng, config.torch_threads)
+    kwargs = _resolve("ppo", _task(env), config)
+    return _SB3Agent(env, PPO("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **kwargs))
+
+
+def make_sac(env: gym.Env, rng: np.random.Generator, config: SACConfig) -> _SB3Agent:
+    from stable_baselines3 import SAC
+
+    seed = setup_torch(rng, config.torch_threads)
+    kwargs = _resolve("sac", _task(env), config)
+    return _SB3Agent(env, SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **kwargs))
