@@ -90,6 +90,7 @@ def _boltzmann_dqn_class():
         """DQN whose exploration samples actions from softmax(Q / tau)."""
 
         boltzmann_tau: float = 1.0
+        boltzmann_rng: np.random.Generator = np.random.default_rng(0)
 
         def predict(self, observation, state=None, episode_start=None, deterministic=False):
             if deterministic:
@@ -100,7 +101,7 @@ def _boltzmann_dqn_class():
             z = np.clip(q / self.boltzmann_tau, -500.0, 500.0)
             p = np.exp(z - z.max(axis=1, keepdims=True))
             p /= p.sum(axis=1, keepdims=True)
-            actions = np.array([np.random.choice(p.shape[1], p=row) for row in p])
+            actions = np.array([self.boltzmann_rng.choice(p.shape[1], p=row) for row in p])
             return (actions if vectorized else actions[0]), state
 
     return BoltzmannDQN
@@ -124,6 +125,7 @@ def make_dqn(env: gym.Env, rng: np.random.Generator, config: DQNConfig) -> _SB3A
     )  # fmt: skip
     if boltz:
         model.boltzmann_tau = config.boltzmann_tau
+        model.boltzmann_rng = np.random.default_rng(int(rng.integers(0, 2**31 - 1)))
     return _SB3Agent(env, model)
 
 
