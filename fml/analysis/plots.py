@@ -1,0 +1,168 @@
+"""Figures for the notebooks. Every function takes tables (or plain arrays) and returns a figure;
+:func:`save` writes it to ``figures/`` as PNG and PDF."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
+
+from fml.analysis.curves import smoothed_curve
+from fml.analysis.tables import resolve_folder
+
+sns.set_theme(style="whitegrid", context="notebook")
+
+
+def save(
+    fig, name: str, folder: str | Path | None = None, formats: Sequence[str] = ("png", "pdf")
+) -> list[Path]:
+    """Write ``fig`` as ``<folder>/<name>.<fmt>`` (folder default: the project's figures/)."""
+    folder = resolve_folder(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for fmt in formats:
+        p = folder / f"{name}.{fmt}"
+        fig.savefig(p, dpi=130, bbox_inches="tight")
+        paths.append(p)
+    return paths
+
+
+def learning_curve(episodes: pd.DataFrame, title: str = "", span: float = 0.75):
+    """Episode returns (dots) and their loess curve, per agent."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for agent, g in episodes.groupby("agent"):
+        ax.scatter(g["step"], g["return"], s=8, alpha=0.35)
+        cur = smoothed_curve(g, by=("agent",), span=span, n_boot=0)
+        ax.plot(cur["step"], cur["mean"], lw=2, label=f"{agent} (loess)")
+    ax.set_xlabel("training step")
+    ax.set_ylabel("episode return")
+    ax.set_title(title or "learning curve")
+    ax.legend()
+    return fig
+
+
+def plan_snapshot(snap: dict, dims: Sequence[int] = (0, 2), dim_names: Sequence[str] | None = None):
+    """One decision: candidate plans' predicted states (grey), the chosen plan's prediction
+    (blue) and what the true simulator gives for the chosen actions (black), per state dim."""
+    dims = list(dims)
+    fig, axes = plt.subplots(1, len(dims) + 1, figsize=(4.2 * (len(dims) + 1), 3.6))
+    H = snap["states"].shape[0]
+    t = np.arange(1, H + 1)
+    for ax, d in zip(axes, dims, strict=False):
+        for s in snap["population_states"][:, :, d]:
+            ax.plot(t, s, color="0.75", lw=0.6)
+        ax.plot(t, snap["states"][:, d], color="tab:blue", lw=2, label="chosen plan (model)")
+        ax.plot(t, snap["true_states"][:, d], color="k", lw=2, ls="--", label="same actions (true)")
+        ax.set_title(dim_names[d] if dim_names else f"state dim {d}")
+        ax.set_xlabel("steps ahead")
+    axes[0].legend(fontsize=8)
+    ax = axes[-1]
+    ax.plot(t, snap["rewards"], color="tab:blue", lw=2, label="predicted")
+    ax.plot(t, snap["true_rewards"], color="k", lw=2, ls="--", label="true")
+    ax.set_title("reward")
+    ax.set_xlabel("steps ahead")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def tree_figure(estimator, names: Sequence[str], depth: int = 2):
+    """The top ``depth`` levels of one learned tree (sklearn's plot_tree)."""
+    from sklearn.tree import plot_tree
+
+    fig, ax = plt.subplots(figsize=(11, 4.5))
+    plot_tree(estimator, max_depth=depth, feature_names=list(names), filled=True, impurity=False,
+              proportion=False, precision=3, fontsize=8, ax=ax)  # fmt: skip
+    return fig
+
+
+def error_vs_depth(errors: pd.DataFrame, target: str = "state"):
+    """Normalised open-loop error against rollout depth per model setup (band: range over seeds),
+    one panel per task and data source."""
+    d = errors[errors["target"] == target]
+    g = sns.relplot(data=d, x="depth", y="normalised", hue="setup", col="task", row="source",
+                    kind="line", errorbar=("pi", 100), height=3.2, aspect=1.3,
+                    facet_kws={"sharey": False})  # fmt: skip
+    g.set_axis_labels("rollout length (steps)", f"normalised |error| ({target})")
+    for ax in g.axes.flat:
+        ax.set_yscale("log")
+    return g.figure
+
+
+def timing_bars(timings: pd.DataFrame):
+    """Fit seconds and predict microseconds per (plan x step) for each model setup."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+    sns.barplot(data=timings, x="setup", y="fit_s", hue="task", ax=axes[0])
+    sns.barplot(data=timings, x="setup", y="predict_us_per_step", hue="task", ax=axes[1])
+    axes[0].set_ylabel("fit time (s)")
+    axes[1].set_ylabel("predict (µs per plan-step)")
+    for ax in axes:
+        ax.set_yscale("log")
+        ax.tick_params(axis="x", rotation=30)
+    fig.tight_layout()
+    return fig
+
+
+def planner_bars(results: pd.DataFrame):
+    """Mean return (top) and ms per decision (bottom) per planner, budget and world, per task."""
+    tasks = list(results["task"].unique())
+    fig, axes = plt.subplots(2, len(tasks), figsize=(6 * len(tasks), 6.5), squeeze=False)
+    for j, task in enumerate(tasks):
+        d = results[results["task"] == task].copy()
+        d["setting"] = d["world"] + " @" + d["budget"].astype(str)
+        sns.barplot(data=d, x="planner", y="mean_return", hue="setting", ax=axes[0, j])
+        sns.barplot(data=d, x="planner", y="ms_per_decision", hue="setting", ax=axes[1, j],
+                    legend=False)  # fmt: skip
+        axes[0, j].set_title(task)
+        axes[1, j].set_yscale("log")
+    fig.tight_layout()
+    return fig
+
+
+def horizon_plot(sweep: pd.DataFrame):
+    """Return of the DFM agent against RHEA's horizon."""
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    sns.pointplot(data=sweep, x="horizon", y="last10_mean", errorbar=("pi", 100), ax=ax)
+    ax.set_ylabel("mean return, last 10 episodes")
+    ax.set_title(f"RHEA horizon, {sweep['task'].iloc[0]}")
+    return fig
+
+
+def benchmark_curves(episodes: pd.DataFrame, reference: pd.DataFrame | None = None,
+                     span: float = 0.75, n_boot: int = 50):  # fmt: skip
+    """Per task: our loess curves with bootstrap bands (solid) and the original's (dashed)."""
+    tasks = list(dict.fromkeys(episodes["task"]))
+    n = len(tasks)
+    cols = min(3, n)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(5.5 * cols, 3.8 * rows), squeeze=False)
+    palette = dict(zip(sorted(set(episodes["agent"]) | set(reference["agent"] if reference is not None else [])),
+                       sns.color_palette("tab10"), strict=False))  # fmt: skip
+    for ax, task in zip(axes.flat, tasks, strict=False):
+        ours = smoothed_curve(
+            episodes[episodes["task"] == task], by=("agent",), span=span, n_boot=n_boot
+        )
+        for agent, c in ours.groupby("agent"):
+            ax.plot(c["step"], c["mean"], color=palette[agent], lw=2, label=f"{agent}")
+            ax.fill_between(c["step"], c["low"], c["high"], color=palette[agent], alpha=0.2)
+        if reference is not None:
+            ref = reference[reference["task"] == task]
+            if len(ref):
+                top = episodes[episodes["task"] == task]["step"].max()
+                ref = ref[ref["step"] <= max(top, 1)]
+                rc = smoothed_curve(ref, by=("agent",), run_key="seed", span=span, n_boot=0)
+                for agent, c in rc.groupby("agent"):
+                    ax.plot(c["step"], c["mean"], color=palette.get(agent, "0.5"), lw=1.5, ls="--",
+                            label=f"{agent} (original)")  # fmt: skip
+        ax.set_title(task)
+        ax.set_xlabel("training step")
+        ax.set_ylabel("episode return")
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    fig.tight_layout()
+    return fig

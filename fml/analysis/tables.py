@@ -1,0 +1,65 @@
+"""Table II, reproduced: mean of the last 10 training episodes per (task, agent), with a 95%
+bootstrap confidence interval over runs and the interquartile mean of the runs' scores, beside the
+paper's values; written as Markdown, CSV and LaTeX."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from fml.analysis.metrics import bootstrap_ci, iqm, last_n_mean, run_scores
+from fml.paths import FIGURES_DIR, PROJECT_ROOT
+from fml.reference import table2 as paper_table2
+
+
+def resolve_folder(folder: str | Path | None) -> Path:
+    """``folder`` (relative ones from the project root), or the project's figures/."""
+    if not folder:
+        return FIGURES_DIR
+    folder = Path(folder)
+    return folder if folder.is_absolute() else PROJECT_ROOT / folder
+
+
+COLUMNS = ["task", "agent", "runs", "last10_mean", "ci_low", "ci_high", "iqm", "paper"]
+
+
+def table2(episodes: pd.DataFrame, n: int = 10, seed: int = 0) -> pd.DataFrame:
+    """Table II from an episode table (several runs per cell give the CI and IQM)."""
+    pooled = last_n_mean(episodes, n=n)
+    scores = run_scores(episodes, n=n)
+    paper = paper_table2().set_index(["task", "agent"])["mean_return_last10"]
+    rows = []
+    for (task, agent), value in pooled.items():
+        s = scores.xs((task, agent), level=("task", "agent")).to_numpy()
+        lo, hi = bootstrap_ci(s, seed=seed)
+        rows.append({"task": task, "agent": agent, "runs": len(s), "last10_mean": value,
+                     "ci_low": lo, "ci_high": hi, "iqm": iqm(s),
+                     "paper": paper.get((task, agent), np.nan)})  # fmt: skip
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def to_markdown(df: pd.DataFrame, digits: int = 2) -> str:
+    """A GitHub-style Markdown table (no extra dependency)."""
+
+    def fmt(v):
+        if isinstance(v, float):
+            return "—" if np.isnan(v) else f"{v:.{digits}f}"
+        return str(v)
+
+    head = "| " + " | ".join(df.columns) + " |"
+    sep = "|" + "|".join("---" for _ in df.columns) + "|"
+    body = ["| " + " | ".join(fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join([head, sep, *body]) + "\n"
+
+
+def write_table(df: pd.DataFrame, name: str, folder: str | Path | None = None) -> list[Path]:
+    """Write ``<folder>/<name>.md``, ``.csv`` and ``.tex`` (folder default: figures/)."""
+    stem = resolve_folder(folder) / name
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    paths = [stem.with_suffix(".md"), stem.with_suffix(".csv"), stem.with_suffix(".tex")]
+    paths[0].write_text(to_markdown(df))
+    df.to_csv(paths[1], index=False)
+    paths[2].write_text(df.to_latex(index=False, float_format="%.2f", na_rep="--"))
+    return paths

@@ -1,0 +1,100 @@
+"""Running the study notebooks with papermill from parameter files.
+
+``params/<notebook>/<scale>.yaml`` (scales: smoke, default, paper) hold each notebook's parameters.
+Keys are checked against the notebook's ``parameters`` cell before anything runs (papermill alone
+would silently ignore a misspelled one). Executed copies go to ``notebooks/executed/`` (git-ignored);
+figures and tables to ``figures/``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR
+from fml.settings import ConfigError, unknown_key_error
+
+NOTEBOOKS = ("00_quickstart", "01_model_accuracy", "02_planner_comparison", "03_benchmark")
+"""The study's notebooks, in reading order (one per section of the paper)."""
+SCALES = ("smoke", "default", "paper")
+"""smoke: seconds to minutes (tests); default: what ``make reproduce`` runs; paper: full protocol."""
+EXECUTED_DIR = NOTEBOOKS_DIR / "executed"
+
+
+def notebook_path(name: str) -> Path:
+    if name not in NOTEBOOKS:
+        raise ConfigError(f"unknown notebook {name!r}; accepted: {', '.join(NOTEBOOKS)}")
+    return NOTEBOOKS_DIR / f"{name}.ipynb"
+
+
+def notebook_parameters(name: str) -> dict[str, Any]:
+    """The names and defaults of a notebook's ``parameters`` cell (papermill's inspection)."""
+    import papermill
+
+    info = papermill.inspect_notebook(str(notebook_path(name)))
+    return {k: v.get("default") for k, v in info.items()}
+
+
+def load_params(name: str, scale: str) -> dict[str, Any]:
+    """A notebook's parameters at ``scale``, every key checked against its parameters cell."""
+    if scale not in SCALES:
+        raise ConfigError(f"unknown scale {scale!r}; accepted: {', '.join(SCALES)}")
+    path = PARAMS_DIR / name / f"{scale}.yaml"
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read: {exc}") from exc
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: must be a mapping of parameter names to values")
+    accepted = list(notebook_parameters(name))
+    for key in data:
+        if key not in accepted:
+            raise unknown_key_error(key, accepted, str(path))
+    return data
+
+
+def run_notebook(
+    name: str,
+    scale: str = "default",
+    overrides: Mapping[str, Any] | None = None,
+    out_dir: str | Path | None = None,
+) -> Path:
+    """Execute notebook ``name`` with its ``scale`` parameters (``overrides`` win); return the
+    executed copy's path. Runs with the notebooks folder as working directory."""
+    import papermill
+
+    params = load_params(name, scale)
+    accepted = notebook_parameters(name)
+    for key in overrides or {}:
+        if key not in accepted:
+            raise unknown_key_error(key, list(accepted), f"{name} overrides")
+    params.update(overrides or {})
+    out = Path(out_dir) if out_dir else EXECUTED_DIR
+    out.mkdir(parents=True, exist_ok=True)
+    target = out / f"{name}.{scale}.ipynb"
+    papermill.execute_notebook(
+        str(notebook_path(name)), str(target), parameters=params, cwd=str(NOTEBOOKS_DIR),
+        kernel_name="python3", progress_bar=False, log_output=False,
+    )  # fmt: skip
+    return target
+
+
+def reproduce(
+    scale: str = "default", names: Sequence[str] | None = None
+) -> list[tuple[str, float]]:
+    """Run every notebook (or ``names``) at ``scale``; all parameter files are checked first."""
+    names = list(names or NOTEBOOKS)
+    for n in names:
+        load_params(n, scale)
+    done = []
+    for n in names:
+        t0 = time.perf_counter()
+        print(f"[{time.strftime('%H:%M:%S')}] {n} ({scale}) ...", flush=True)
+        run_notebook(n, scale)
+        done.append((n, time.perf_counter() - t0))
+        print(f"[{time.strftime('%H:%M:%S')}] {n} done in {done[-1][1]:.0f}s", flush=True)
+    return done

@@ -1,0 +1,196 @@
+"""The computations behind the notebooks, one function per study; each returns tidy tables.
+
+Notebooks only call these and the plots in :mod:`fml.analysis.plots`, so everything a notebook
+shows is reachable from tests.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from tqdm.auto import tqdm
+
+from fml.agents import space_kind
+from fml.analysis.model_error import Trajectory, fit_model, open_loop_error, supported_horizon
+from fml.envs import make_env, resolve
+from fml.experiment.planning import evaluate_planner
+from fml.experiment.train import RunResult, prepare, run
+from fml.models import ModelConfig
+from fml.planners import PLANNERS
+
+# -- 00 quickstart ----------------------------------------------------------------------------------
+
+
+def quickstart_run(task: str = "CartPole-v1", steps: int = 3000, seed: int = 0,
+                   params: Mapping[str, Any] | None = None) -> RunResult:  # fmt: skip
+    """Train the faithful DFM agent and keep it (for a look at its last plan and trees)."""
+    return run(prepare("dfm", task, steps, seed, params), progress=True, keep_agent=True)
+
+
+def feature_names(obs_dim: int, act_dim: int, memory: int) -> list[str]:
+    """Names of the model's input columns: ``s(t-1)[0] .. s(t)[D-1], a(t-1)[0] .. a(t)[A-1]``."""
+
+    def lag(k):
+        return "t" if k == 0 else f"t-{k}"
+
+    names = [f"s({lag(memory - 1 - i)})[{d}]" for i in range(memory) for d in range(obs_dim)]
+    names += [f"a({lag(memory - 1 - i)})[{k}]" for i in range(memory) for k in range(act_dim)]
+    return names
+
+
+def decision_snapshot(agent, task: str) -> dict[str, np.ndarray]:
+    """The agent's last decision: candidate plans' predicted states, the chosen plan's predicted
+    states and rewards, and what the true simulator gives for the chosen actions from the same
+    state (``true_states``, ``true_rewards``)."""
+    from fml.models.simulator import SimulatorModel
+
+    plan, hist = agent.last_plan, agent.last_history
+    if plan is None:
+        raise ValueError("the agent has not planned yet")
+    pop_roll = agent.model.rollout(hist, plan.population)
+    chosen = agent.model.rollout(hist, plan.actions[None])
+    true = SimulatorModel(task).rollout(hist, plan.actions[None])
+    return {
+        "population_states": pop_roll.states, "population_scores": plan.scores,
+        "states": chosen.states[0], "rewards": chosen.rewards[0],
+        "true_states": true.states[0], "true_rewards": true.rewards[0],
+        "start": hist.obs[0, -1],
+    }  # fmt: skip
+
+
+def tree_summary(model, names: Sequence[str], target: int = 0, top: int = 8) -> dict[str, Any]:
+    """Depth, size and most important splits of one of the model's trees (``target`` index)."""
+    est = model.estimators[target]
+    imp = pd.Series(est.feature_importances_, index=list(names)).sort_values(ascending=False)
+    t = est.tree_
+    root = f"{names[t.feature[0]]} <= {t.threshold[0]:.4g}" if t.node_count > 1 else "(leaf)"
+    return {"depth": int(est.get_depth()), "leaves": int(est.get_n_leaves()),
+            "nodes": int(t.node_count), "rows": int(t.n_node_samples[0]), "root_split": root,
+            "importance": imp.head(top)}  # fmt: skip
+
+
+# -- 01 model accuracy -------------------------------------------------------------------------------
+
+REGRESSOR_SETUPS: dict[str, dict[str, Any]] = {
+    "tree_delta": {"regressor": "tree", "target": "delta"},
+    "tree_absolute": {"regressor": "tree", "target": "absolute"},
+    "forest": {"regressor": "forest", "target": "delta"},
+    "extra_trees": {"regressor": "extra_trees", "target": "delta"},
+    "knn": {"regressor": "knn", "target": "delta"},
+    "ridge": {"regressor": "ridge", "target": "delta"},
+    "mlp": {"regressor": "mlp", "target": "delta"},
+}
+"""Named model setups compared in the model-accuracy study."""
+
+
+def collect(task: str, source: str, steps: int, seed: int, params=None) -> list[Trajectory]:
+    """Finished episodes of ``source`` (an agent name, e.g. random or dfm) on ``task``."""
+    return run(prepare(source, task, steps, seed, params), keep_agent=True).trajectories
+
+
+def model_accuracy(
+    tasks: Sequence[str], sources: Sequence[str], setups: Sequence[str], steps: int,
+    seeds: Sequence[int], horizon: int, max_starts: int = 100,
+    source_params: Mapping[str, Mapping[str, Any]] | None = None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
+    """Open-loop error over depth 1..horizon for every task x data source x model setup x seed.
+
+    Episodes alternate between fitting and testing. Returns ``(errors, timings)``: errors as
+    :func:`~fml.analysis.model_error.open_loop_error` plus task/source/setup/seed; timings with
+    fit seconds, predict microseconds per (plan x step) and the supported horizon.
+    """
+    unknown = [s for s in setups if s not in REGRESSOR_SETUPS]
+    if unknown:
+        raise ValueError(f"unknown model setup {unknown[0]!r}; accepted: {list(REGRESSOR_SETUPS)}")
+    errors, timings = [], []
+    jobs = [(t, s, seed) for t in tasks for s in sources for seed in seeds]
+    for task, source, seed in tqdm(jobs, desc="model accuracy", unit="dataset"):
+        trajs = collect(task, source, steps, seed, (source_params or {}).get(source))
+        fit_set, test_set = trajs[0::2], [tr for tr in trajs[1::2] if tr.length >= horizon]
+        if not fit_set or not test_set:
+            continue
+        scale = np.concatenate([tr.obs for tr in fit_set]).std(axis=0)
+        for name in setups:
+            cfg = ModelConfig(**REGRESSOR_SETUPS[name])
+            t0 = time.perf_counter()
+            model = fit_model(fit_set, cfg, seed=seed)
+            fit_s = time.perf_counter() - t0
+            err = open_loop_error(model, test_set, horizon, scale=scale, max_starts=max_starts,
+                                  rng=np.random.default_rng(seed))  # fmt: skip
+            tr = test_set[0]
+            from fml.analysis.model_error import history_at
+
+            plans = np.repeat(tr.actions[None, :horizon], 100, axis=0)
+            h = history_at(tr, 0, cfg.memory)
+            t0 = time.perf_counter()
+            model.rollout(h, plans)
+            pred_us = 1e6 * (time.perf_counter() - t0) / (100 * horizon)
+            err.insert(0, "seed", seed)
+            err.insert(0, "setup", name)
+            err.insert(0, "source", source)
+            err.insert(0, "task", resolve(task))
+            errors.append(err)
+            timings.append({"task": resolve(task), "source": source, "setup": name, "seed": seed,
+                            "rows": model.n, "fit_s": fit_s, "predict_us_per_step": pred_us,
+                            "supported_horizon": supported_horizon(err)})  # fmt: skip
+    return pd.concat(errors, ignore_index=True), pd.DataFrame(timings)
+
+
+# -- 02 planner comparison ---------------------------------------------------------------------------
+
+
+def planners_for(task: str) -> list[str]:
+    """Registered planners that can act in ``task``'s action space."""
+    env = make_env(task)
+    kind = space_kind(env.action_space)
+    env.close()
+    return [e.name for e in PLANNERS if kind in e.meta["spaces"]]
+
+
+def planner_comparison(
+    tasks: Sequence[str], budgets: Sequence[int], episodes: int, learned_steps: int,
+    seeds: Sequence[int], horizon: int = 40,
+) -> pd.DataFrame:  # fmt: skip
+    """Every planner at equal model-step budgets, on the true simulator and on the learned model.
+
+    ``world="simulator"``: mean return over ``episodes`` full episodes. ``world="learned"``: the
+    DFM agent trained ``learned_steps`` steps with that planner; mean return of its last 5
+    episodes. Columns: task, world, planner, budget, seed, mean_return, ms_per_decision.
+    """
+    from fml.models.simulator import supports
+
+    rows = []
+    jobs = [(t, p, b, s) for t in tasks for p in planners_for(t) for b in budgets for s in seeds]
+    for task, planner, budget, seed in tqdm(jobs, desc="planners", unit="setting"):
+        extra = {} if planner == "mcts" else {"horizon": horizon}
+        if supports(task):
+            r = evaluate_planner(task, planner, budget, episodes, seed, extra)
+            rows.append({"task": resolve(task), "world": "simulator", "planner": planner,
+                         "budget": budget, "seed": seed, "mean_return": r["mean_return"],
+                         "ms_per_decision": r["ms_per_decision"]})  # fmt: skip
+        res = run(prepare("dfm", task, learned_steps, seed,
+                          {"planner": planner, "budget": budget, **extra}))  # fmt: skip
+        ep = res.episodes[~res.episodes["cut"]]
+        ms = 1000 * res.timings["plan"] / max(res.timings["decisions"], 1)
+        rows.append({"task": resolve(task), "world": "learned", "planner": planner,
+                     "budget": budget, "seed": seed, "mean_return": ep["return"].tail(5).mean(),
+                     "ms_per_decision": ms})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def horizon_sweep(
+    task: str, horizons: Sequence[int], steps: int, seeds: Sequence[int]
+) -> pd.DataFrame:
+    """The faithful DFM agent with RHEA at several horizons (population kept at 100)."""
+    rows = []
+    for h in tqdm(list(horizons), desc="horizons", unit="horizon"):
+        for seed in seeds:
+            res = run(prepare("dfm", task, steps, seed, {"horizon": int(h)}))
+            ep = res.episodes[~res.episodes["cut"]]
+            rows.append({"task": resolve(task), "horizon": int(h), "seed": seed,
+                         "last10_mean": ep["return"].tail(10).mean()})  # fmt: skip
+    return pd.DataFrame(rows)

@@ -1,0 +1,3 @@
+task: CartPole-v1
+steps: 3000
+seed: 0

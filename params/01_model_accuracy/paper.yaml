@@ -1,0 +1,8 @@
+tasks: [CartPole-v1, fml/AcrobotHeight-v1, LunarLander-v3, Pendulum-v1, Swimmer-v5]
+sources: [random, dfm]
+setups: [tree_delta, tree_absolute, forest, extra_trees, knn, ridge, mlp]
+steps: 20000
+seeds: [0, 1, 2, 3, 4]
+horizon: 40
+max_starts: 200
+source_params: {dfm: {}}
