@@ -8,7 +8,7 @@ STEPS  ?= 3000
 export PYTHONHASHSEED := 0
 export MPLBACKEND := Agg
 
-.PHONY: reproduce test lint format lab lock bench clean venv
+.PHONY: reproduce study test lint format lab lock bench clean venv
 
 # (Re)create the venv when it is missing or older than the lock or the package metadata.
 $(STAMP): environment.lock pyproject.toml
@@ -20,9 +20,13 @@ $(STAMP): environment.lock pyproject.toml
 
 venv: $(STAMP)
 
-## The study at its default, small scale.
+## Every notebook through papermill at SCALE (smoke | default | paper); figures/ regenerated.
 reproduce: $(STAMP)
-	$(BIN)/python -m fml reproduce --steps $(STEPS)
+	$(BIN)/python -m fml reproduce --scale $(SCALE)
+
+## The small CLI study (random and DFM agents on CartPole and Pendulum).
+study: $(STAMP)
+	$(BIN)/python -m fml study --steps $(STEPS)
 
 ## Unit, contract and notebook tests.
 test: $(STAMP)

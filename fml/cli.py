@@ -98,6 +98,23 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from fml.experiment.notebooks import EXECUTED_DIR, reproduce
+    from fml.paths import FIGURES_DIR
+
+    t0 = time.perf_counter()
+    done = reproduce(args.scale, args.notebooks or None)
+    print(f"\nran {len(done)} notebooks at scale {args.scale!r} in {time.perf_counter() - t0:.0f}s "
+          f"({', '.join(f'{n} {s:.0f}s' for n, s in done)}); executed copies in {EXECUTED_DIR}")  # fmt: skip
+    figs = sorted(p.name for p in FIGURES_DIR.glob("*") if p.is_file())
+    print(f"figures/ ({len(figs)} files): {', '.join(figs)}")
+    table = FIGURES_DIR / "table2.md"
+    if table.exists():
+        print("\nTable II (figures/table2.md):")
+        print(table.read_text())
+    return 0
+
+
+def _cmd_study(args: argparse.Namespace) -> int:
     from fml.experiment.study import small_study
 
     table, summary = small_study(
@@ -163,12 +180,16 @@ def build_parser() -> argparse.ArgumentParser:
     st = sub.add_parser("store", help="list the runs in a results store")
     st.add_argument("dir", nargs="?", help="results folder (default: results/)")
     st.set_defaults(func=_cmd_store)
-    r = sub.add_parser("reproduce", help="run the small default study and print its table")
-    r.add_argument("--steps", type=int, default=3000, help="steps per run")
-    r.add_argument("--seeds", type=int, default=2, help="number of seeds (0..N-1)")
-    r.add_argument("--out", default="results/reproduce", help="output folder")
-    r.add_argument("--quiet", action="store_true")
+    r = sub.add_parser("reproduce", help="run every notebook with papermill; regenerate figures/")
+    r.add_argument("--scale", default="default", help="smoke | default | paper")
+    r.add_argument("--notebooks", nargs="*", help="only these notebooks (default: all)")
     r.set_defaults(func=_cmd_reproduce)
+    q = sub.add_parser("study", help="a small study through the CLI: random and DFM agents")
+    q.add_argument("--steps", type=int, default=3000, help="steps per run")
+    q.add_argument("--seeds", type=int, default=2, help="number of seeds (0..N-1)")
+    q.add_argument("--out", default="results/study", help="output folder")
+    q.add_argument("--quiet", action="store_true")
+    q.set_defaults(func=_cmd_study)
     return p
 
 

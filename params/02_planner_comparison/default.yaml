@@ -1,6 +1,6 @@
 tasks: [CartPole-v1, Pendulum-v1]
 budgets: [1000, 4000]
-episodes: 3
+episodes: 2
 learned_steps: 2000
 seeds: [0]
 horizon: 40
