@@ -36,8 +36,12 @@ def smoothed_curve(
     """Loess learning curve per group with a bootstrap-over-runs band.
 
     Returns ``by..., step, mean, low, high, runs`` at ``points`` steps spanning the data.
+    Partial episodes cut by the budget (column ``cut``) are left out: their returns are not
+    comparable.
     """
     rng = np.random.default_rng(seed)
+    if "cut" in episodes.columns:
+        episodes = episodes[~episodes["cut"].astype(bool)]
     out = []
     for key, g in episodes.groupby(list(by), sort=True):
         key = key if isinstance(key, tuple) else (key,)

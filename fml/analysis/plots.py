@@ -34,6 +34,8 @@ def save(
 def learning_curve(episodes: pd.DataFrame, title: str = "", span: float = 0.75):
     """Episode returns (dots) and their loess curve, per agent."""
     fig, ax = plt.subplots(figsize=(7, 4))
+    if "cut" in episodes.columns:
+        episodes = episodes[~episodes["cut"].astype(bool)]
     for agent, g in episodes.groupby("agent"):
         ax.scatter(g["step"], g["return"], s=8, alpha=0.35)
         cur = smoothed_curve(g, by=("agent",), span=span, n_boot=0)
