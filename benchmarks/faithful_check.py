@@ -57,7 +57,13 @@ def main(argv=None) -> int:
     params = parse_assignments(args.set)
     jobs = [(t, s) for t in args.tasks for s in (args.seeds or TASK_SEEDS.get(t, (0,)))]
     t0 = time.perf_counter()
-    results = Parallel(n_jobs=args.n_jobs)(delayed(one)(t, s, args.steps, params) for t, s in jobs)
+    results = []
+    gen = Parallel(n_jobs=args.n_jobs, return_as="generator_unordered")(
+        delayed(one)(t, s, args.steps, params) for t, s in jobs
+    )
+    for r in gen:  # report each run as it finishes
+        results.append(r)
+        print(f"done {r['task']} seed {r['seed']}: {r['wall']:.0f}s", flush=True)
     lo, hi = args.window
     orig = original_episodes(drop_duplicates=True)
     rows = []
