@@ -2,7 +2,8 @@
 
 ``Q(s, a) = V(s) - 1/2 (a - mu(s))^T P(s) (a - mu(s))`` with ``P = L L^T``, ``L`` lower-triangular
 with a positive (exp) diagonal. Networks as the original's keras-rl agent: V and mu 16-16-16, L
-32-32-32; replay 100k, batch 32, Ornstein-Uhlenbeck exploration (theta 0.15, sigma 0.3), Adam 1e-3
+32-32-32; replay 100k, batch 32, Ornstein-Uhlenbeck exploration (theta 0.15, sigma 0.3, dt 0.01
+as keras-rl's process), Adam 1e-3
 with gradient-norm clip 1, gamma 0.99, soft target update 1e-3 of V, 100 warm-up steps. The
 original trained on rewards / 100 (``reward_scale``); the episode record always holds the
 environment's own returns. The original's L network also saw the action; ours sees the state only,
@@ -48,6 +49,8 @@ class NAFConfig:
     """Ornstein-Uhlenbeck mean reversion."""
     ou_sigma: float = 0.3
     """Ornstein-Uhlenbeck noise scale."""
+    ou_dt: float = 0.01
+    """Ornstein-Uhlenbeck time step (keras-rl's default: slowly varying noise)."""
     reward_scale: float = 0.01
     """Rewards are multiplied by this for training (the original: 1/100)."""
     torch_threads: int = 1
@@ -101,7 +104,9 @@ class NAFAgent(StepAgent):
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         c = self.config
-        self._noise += -c.ou_theta * self._noise + c.ou_sigma * self.rng.standard_normal(self.A)
+        self._noise += -c.ou_theta * self._noise * c.ou_dt + c.ou_sigma * np.sqrt(
+            c.ou_dt
+        ) * self.rng.standard_normal(self.A)
         return np.clip(self._mu(obs) + self._noise, self.spec.low, self.spec.high)
 
     def _q(self, s, a):
