@@ -204,7 +204,12 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
     while top > 0:
         top -= 1
         start, end, depth, parent, is_left, n_known = (
-            st_i[top, 0], st_i[top, 1], st_i[top, 2], st_i[top, 3], st_i[top, 4], st_i[top, 5]
+            st_i[top, 0],
+            st_i[top, 1],
+            st_i[top, 2],
+            st_i[top, 3],
+            st_i[top, 4],
+            st_i[top, 5],
         )
         impurity = st_f[top]
         n_node = end - start
@@ -430,7 +435,12 @@ class SortedInputs:
         X32 = np.asarray(X, dtype=np.float32)
         n_old = self.n
         XT = np.ascontiguousarray(X32.T)
-        if n_old == 0 or XT.shape[0] != self.XT.shape[0] or n_old > XT.shape[1] or not np.array_equal(XT[:, :n_old], self.XT):
+        if (
+            n_old == 0
+            or XT.shape[0] != self.XT.shape[0]
+            or n_old > XT.shape[1]
+            or not np.array_equal(XT[:, :n_old], self.XT)
+        ):
             self.XT = XT
             self.order = np.argsort(XT, axis=1, kind="stable").astype(np.int64)
             return

@@ -52,6 +52,9 @@ class ModelConfig:
     """Keyword arguments for the regressor's constructor (sklearn defaults when empty)."""
     termination: Literal["reward_zero", "learned", "none"] = "reward_zero"
     """How episode ends are modelled: the original's zero reward, a learned classifier, or not."""
+    tree_builder: Literal["exact", "sklearn"] = "exact"
+    """Grow default decision trees with fml's exact builder (identical trees, shared sorted
+    inputs) or with scikit-learn itself; other regressors always use their own ``fit``."""
     compiled: bool = True
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
     rollout_threads: int = 1
@@ -95,6 +98,7 @@ class DecomposedForwardModel:
         self.estimators: list[Any] = []
         self.packed: trees.PackedTrees | None = None
         self.fitted_on = 0
+        self._sorted = None  # shared sorted inputs of the exact tree builder
         self.fit_seconds = 0.0
         self.n_fits = 0
 
@@ -152,6 +156,12 @@ class DecomposedForwardModel:
 
     # -- fitting -------------------------------------------------------------------------------
     @property
+    def uses_exact_builder(self) -> bool:
+        """Whether default trees are grown by :mod:`fml.models.cart` (same trees as sklearn)."""
+        c = self.config
+        return c.tree_builder == "exact" and c.regressor == "tree" and not c.regressor_params
+
+    @property
     def is_fitted(self) -> bool:
         return bool(self.estimators)
 
@@ -170,12 +180,21 @@ class DecomposedForwardModel:
         X = self.X
         Y = self.Y
 
+        exact = self.uses_exact_builder and bool(np.isfinite(X).all())
+        if exact:
+            from fml.models.cart import SortedInputs, build_tree
+
+            if self._sorted is None:
+                self._sorted = SortedInputs()
+            self._sorted.update(X)  # merges the rows added since the last fit
+
         def fit_one(j: int):
-            est = self._make(j)
             y = Y[:, j]
             if self.learned_termination and j == self.obs_dim + 1:
-                y = y.astype(bool)
-            return est.fit(X, y)
+                return self._make(j).fit(X, y.astype(bool))
+            if exact:
+                return build_tree(self._sorted, y, int(self._seeds[j]))
+            return self._make(j).fit(X, y)
 
         threads = self.config.fit_threads or min(os.cpu_count() or 1, self.n_targets)
         if threads > 1:
