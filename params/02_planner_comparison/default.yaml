@@ -1,7 +1,7 @@
 tasks: [CartPole-v1, Pendulum-v1]
 budgets: [1000, 4000]
-episodes: 2
-learned_steps: 2000
+episodes: 1
+learned_steps: 1500
 seeds: [0]
 horizon: 40
 sweep_task: CartPole-v1
