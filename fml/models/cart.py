@@ -163,6 +163,40 @@ def _rand_int(low, high, state):
 
 # -- the builder --------------------------------------------------------------------------------
 @numba.njit(cache=True, nogil=True)
+def _tied_upper_bound(vals, yv, start, end, sum_total, w_node, abs_total):
+    """An upper bound of a feature's best proxy improvement whatever the order of its ties.
+
+    Sums over the same samples in two orders differ by at most (n - 1) eps sum|y| each; the bound
+    widens every candidate's proxy by what such a difference (four times over) can change.
+    """
+    n = end - start
+    delta = 4.0 * n * EPSILON * abs_total
+    best = -np.inf
+    sum_left = 0.0
+    w_left = 0.0
+    pos = start
+    p = start
+    while p < end:
+        p += 1
+        while p < end and vals[p] <= vals[p - 1] + FEATURE_THRESHOLD:
+            p += 1
+        if p == end:
+            continue
+        for q in range(pos, p):
+            sum_left += yv[q]
+            w_left += 1.0
+        pos = p
+        w_right = w_node - w_left
+        sum_right = sum_total - sum_left
+        proxy = sum_left * sum_left / w_left + sum_right * sum_right / w_right
+        slack = (2.0 * (abs(sum_left) / w_left + abs(sum_right) / w_right) * delta
+                 + 2.0 * delta * delta + 8.0 * EPSILON * abs(proxy))  # fmt: skip
+        if proxy + slack > best:
+            best = proxy + slack
+    return best
+
+
+@numba.njit(cache=True, nogil=True)
 def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mgl):
     """Grow one tree; fills the node arrays, returns (node_count, max_depth)."""
     F, n = XT.shape
@@ -176,13 +210,26 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
     tmpv = np.empty(n, dtype=np.float32)
     tmpy = np.empty(n, dtype=np.float64)
     ys = np.empty(n, dtype=np.float64)  # y in the order of the feature being scanned
+    pending = np.empty(F, dtype=np.int64)
     samples = np.arange(n)  # sklearn's sample order, replayed
     has_ties = np.zeros(F, dtype=np.bool_)  # a feature without equal values never ties in a node
-    for f in range(F):
-        for q in range(1, n):
-            if SV[f, q] == SV[f, q - 1]:
-                has_ties[f] = True
-                break
+    # Integer targets (e.g. CartPole's 0/1 reward) sum exactly in any order, so the order of ties
+    # cannot change a single bit of the tree: no tie needs replaying.
+    int_y = True
+    abs_sum = 0.0
+    for q in range(n):
+        abs_sum += abs(y[q])
+        if y[q] != np.floor(y[q]):
+            int_y = False
+            break
+    if int_y and abs_sum * abs_sum >= 2.0**52:
+        int_y = False
+    if not int_y:
+        for f in range(F):
+            for q in range(1, n):
+                if SV[f, q] == SV[f, q - 1]:
+                    has_ties[f] = True
+                    break
     features = np.arange(F)
     constant_features = np.zeros(F, dtype=np.int64)
     fv = np.empty(n, dtype=np.float32)
@@ -237,6 +284,10 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
         n_total = n_known
         if not is_leaf:
             lazy = -1  # feature whose sorted order samples[start:end] should hold, if any
+            n_pending = 0  # tied features sorted since then (replayed in order when needed)
+            abs_total = 0.0
+            for q in range(start, end):
+                abs_total += abs(y[samples[q]])
             best_proxy = -np.inf
             f_i = F
             n_visited = 0
@@ -258,22 +309,17 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                         if SV[f, q] == SV[f, q - 1]:
                             tied = True
                             break
-                if tied:  # replay sklearn's introsort on the current order
-                    if lazy >= 0:  # materialise the order the previous sort left
-                        for q in range(start, end):
-                            samples[q] = S[lazy, q]
-                        lazy = -1
-                    for q in range(start, end):
-                        fv[q] = XT[f, samples[q]]
-                    _sort(fv, samples, start, n_node)
-                    for q in range(start, end):
-                        ys[q] = y[samples[q]]
-                    vals = fv
-                    yv = ys
+                if tied:
+                    # sklearn's sort of tied values depends on the order it starts from: defer
+                    # the replay until the exact order is needed (below, or after the loop)
+                    if SV[f, end - 1] != SV[f, start]:  # an all-equal sort changes nothing
+                        pending[n_pending] = f
+                        n_pending += 1
                 else:  # distinct values: the sorted order is unique (kept lazily)
                     lazy = f
-                    vals = SV[f]
-                    yv = SY[f]
+                    n_pending = 0
+                vals = SV[f]
+                yv = SY[f]
                 if vals[end - 1] <= vals[start] + FEATURE_THRESHOLD:
                     features[f_j], features[n_total] = features[n_total], features[f_j]
                     n_found += 1
@@ -281,6 +327,29 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                     continue
                 f_i -= 1
                 features[f_i], features[f_j] = features[f_j], features[f_i]
+                if tied:
+                    # Bound this feature's proxies from sums in our (stable) tie order: if even
+                    # the bound cannot beat the best, the exact sums cannot either.
+                    upper = _tied_upper_bound(
+                        SV[f], SY[f], start, end, sum_total, w_node, abs_total
+                    )
+                    if not (upper > best_proxy):
+                        continue
+                    # replay sklearn's sorts since the last unique order, this one last
+                    if lazy >= 0:
+                        for q in range(start, end):
+                            samples[q] = S[lazy, q]
+                        lazy = -1
+                    for k in range(n_pending):
+                        g = pending[k]
+                        for q in range(start, end):
+                            fv[q] = XT[g, samples[q]]
+                        _sort(fv, samples, start, n_node)
+                    n_pending = 0
+                    for q in range(start, end):
+                        ys[q] = y[samples[q]]
+                    vals = fv
+                    yv = ys
                 # criterion.reset, then scan the split positions
                 sum_left = 0.0
                 w_left = 0.0
@@ -314,10 +383,16 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                         best_f = f
                         best_thr = np.float64(vals[p_prev]) / 2.0 + np.float64(vals[p]) / 2.0
                         best_mgl = (p - start) > (end - p)
-            if lazy >= 0:  # the order the last sort left
+            if lazy >= 0:  # the order the last sorts left
                 for q in range(start, end):
                     samples[q] = S[lazy, q]
                 lazy = -1
+            for k in range(n_pending):
+                g = pending[k]
+                for q in range(start, end):
+                    fv[q] = XT[g, samples[q]]
+                _sort(fv, samples, start, n_node)
+            n_pending = 0
             if best_pos < end:
                 # partition_samples_final
                 ps = start
