@@ -92,6 +92,10 @@ def error_vs_depth(errors: pd.DataFrame, target: str = "state"):
     g.set_axis_labels("rollout length (steps)", f"normalised |error| ({target})")
     for ax in g.axes.flat:
         ax.set_yscale("log")
+        lo, hi = ax.get_ylim()
+        if hi > 100:  # a diverging model would squash the others: show up to 100x the std
+            ax.set_ylim(lo, 100)
+    g.figure.suptitle("open-loop error against rollout length (axis cut at 100)", y=1.02)
     return g.figure
 
 

@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from sklearn.compose import TransformedTargetRegressor
 from sklearn.ensemble import ExtraTreesRegressor, RandomForestRegressor
 from sklearn.linear_model import Ridge
 from sklearn.neighbors import KNeighborsRegressor
@@ -33,7 +34,12 @@ REGRESSORS: Registry = Registry("regressor")
 """Regressors by name; ``factory(params, random_state) -> estimator``."""
 
 
-def _with_seed(cls, defaults: Mapping[str, Any] | None = None, scaled: bool = False):
+def _with_seed(
+    cls,
+    defaults: Mapping[str, Any] | None = None,
+    scaled: bool = False,
+    scaled_target: bool = False,
+):
     accepted = set(inspect.signature(cls).parameters)
 
     def factory(params: Mapping[str, Any], random_state: int):
@@ -48,7 +54,11 @@ def _with_seed(cls, defaults: Mapping[str, Any] | None = None, scaled: bool = Fa
         if "random_state" in accepted and "random_state" not in kwargs:
             kwargs["random_state"] = random_state
         est = cls(**kwargs)
-        return make_pipeline(StandardScaler(), est) if scaled else est
+        if scaled:
+            est = make_pipeline(StandardScaler(), est)
+        if scaled_target:  # state changes are tiny (~1e-3): fit them standardised
+            est = TransformedTargetRegressor(regressor=est, transformer=StandardScaler())
+        return est
 
     factory.estimator_class = cls  # type: ignore[attr-defined]
     return factory
@@ -83,9 +93,14 @@ REGRESSORS.register(
 )
 REGRESSORS.register(
     "mlp",
-    _with_seed(MLPRegressor, {"hidden_layer_sizes": (64, 64), "max_iter": 300}, scaled=True),
+    _with_seed(
+        MLPRegressor,
+        {"hidden_layer_sizes": (64, 64), "max_iter": 200, "early_stopping": True},
+        scaled=True,
+        scaled_target=True,
+    ),
     NoConfig,
-    "sklearn MLPRegressor 64-64 on standardised inputs",
+    "sklearn MLPRegressor 64-64 (early stopping) on standardised inputs and targets",
 )
 
 
