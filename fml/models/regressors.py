@@ -95,7 +95,7 @@ REGRESSORS.register(
     "mlp",
     _with_seed(
         MLPRegressor,
-        {"hidden_layer_sizes": (64, 64), "max_iter": 200, "early_stopping": True},
+        {"hidden_layer_sizes": (64, 64), "max_iter": 100, "early_stopping": True},
         scaled=True,
         scaled_target=True,
     ),
