@@ -12,15 +12,7 @@ ls -a "$DEMO/local" | grep -c '^\.tmp-' | sed 's/^/temporary files left: /'
 echo "== 2. the same sweep again: finished runs are reused, the rest run"
 $PY -m fml sweep $FILE --store "$DEMO/local" --n-jobs 2 --quiet
 echo "== 3. the same sweep on a Dask LocalCluster"
-$PY - "$DEMO" <<'PY'
-import subprocess, sys
-from distributed import LocalCluster
-demo = sys.argv[1]
-with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
-    print("scheduler:", cluster.scheduler_address)
-    subprocess.run([sys.executable, "-m", "fml", "sweep", "params/sweeps/example.yaml", "--store",
-                    f"{demo}/dask", "--scheduler", cluster.scheduler_address, "--quiet"], check=True)
-PY
+$PY tools/local_cluster_sweep.py $FILE "$DEMO/dask"
 $PY -m fml store "$DEMO/dask"
 echo "== 4. identical episode tables?"
 $PY - "$DEMO" <<'PY'
