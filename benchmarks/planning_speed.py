@@ -105,7 +105,7 @@ def main(argv=None) -> int:
               f"{1 / f2:>16.1f}{s / f2:>8.1f}")  # fmt: skip
 
     print(
-        "\nrefit of all regressors from scratch (random-play data, sklearn DecisionTreeRegressor):"
+        "\nrefit of all regressors from scratch (random-play data, the model's default exact builder):"
     )
     print(f"{'task':<14}{'rows':>8}{'threads':>9}{'seconds':>9}")
     for task in args.tasks:
