@@ -119,12 +119,18 @@ def planner_bars(results: pd.DataFrame):
     fig, axes = plt.subplots(2, len(tasks), figsize=(6 * len(tasks), 6.5), squeeze=False)
     for j, task in enumerate(tasks):
         d = results[results["task"] == task].copy()
-        d["setting"] = d["world"] + " @" + d["budget"].astype(str)
+        d["setting"] = d["world"] + " model, budget " + d["budget"].astype(str)
+        d = d.sort_values(["world", "budget"], ascending=[False, True])
         sns.barplot(data=d, x="planner", y="mean_return", hue="setting", ax=axes[0, j])
-        sns.barplot(data=d, x="planner", y="ms_per_decision", hue="setting", ax=axes[1, j],
-                    legend=False)  # fmt: skip
+        sns.barplot(data=d, x="planner", y="ms_per_decision", hue="setting", ax=axes[1, j])
         axes[0, j].set_title(task)
+        axes[0, j].set_ylabel("mean return")
+        axes[1, j].set_ylabel("ms per decision")
         axes[1, j].set_yscale("log")
+        for ax in axes[:, j]:
+            ax.get_legend().remove()
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=len(labels), bbox_to_anchor=(0.5, 1.04))
     fig.tight_layout()
     return fig
 
