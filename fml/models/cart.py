@@ -163,6 +163,20 @@ def _rand_int(low, high, state):
 
 # -- the builder --------------------------------------------------------------------------------
 @numba.njit(cache=True, nogil=True)
+def _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end):
+    """Bring samples[start:end] to the order sklearn's sorts left: the unique sorted order of
+    feature ``lazy`` (if >= 0), then sklearn's introsort for each pending tied feature in turn."""
+    if lazy >= 0:
+        for q in range(start, end):
+            samples[q] = S[lazy, q]
+    for k in range(n_pending):
+        g = pending[k]
+        for q in range(start, end):
+            fv[q] = XT[g, samples[q]]
+        _sort(fv, samples, start, end - start)
+
+
+@numba.njit(cache=True, nogil=True)
 def _tied_upper_bound(vals, yv, start, end, sum_total, w_node, abs_total):
     """An upper bound of a feature's best proxy improvement whatever the order of its ties.
 
@@ -336,15 +350,8 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                     if not (upper > best_proxy):
                         continue
                     # replay sklearn's sorts since the last unique order, this one last
-                    if lazy >= 0:
-                        for q in range(start, end):
-                            samples[q] = S[lazy, q]
-                        lazy = -1
-                    for k in range(n_pending):
-                        g = pending[k]
-                        for q in range(start, end):
-                            fv[q] = XT[g, samples[q]]
-                        _sort(fv, samples, start, n_node)
+                    _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end)
+                    lazy = -1
                     n_pending = 0
                     for q in range(start, end):
                         ys[q] = y[samples[q]]
@@ -383,15 +390,9 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                         best_f = f
                         best_thr = np.float64(vals[p_prev]) / 2.0 + np.float64(vals[p]) / 2.0
                         best_mgl = (p - start) > (end - p)
-            if lazy >= 0:  # the order the last sorts left
-                for q in range(start, end):
-                    samples[q] = S[lazy, q]
-                lazy = -1
-            for k in range(n_pending):
-                g = pending[k]
-                for q in range(start, end):
-                    fv[q] = XT[g, samples[q]]
-                _sort(fv, samples, start, n_node)
+            # the order the last sorts left
+            _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end)
+            lazy = -1
             n_pending = 0
             if best_pos < end:
                 # partition_samples_final
