@@ -75,8 +75,9 @@ def test_killed_sweep_resumes_and_keeps_finished_runs(tmp_path):
                              "--quiet"], start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)  # fmt: skip
     store = ResultsStore(store_dir)
-    deadline = time.time() + 240
-    while len(store.files()) < 2 and time.time() < deadline and proc.poll() is None:
+    for _ in range(4800):  # poll for up to 4 minutes
+        if len(store.files()) >= 2 or proc.poll() is not None:
+            break
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
