@@ -2,7 +2,7 @@
 
 ``params/<notebook>/<scale>.yaml`` (scales: smoke, default, paper) hold each notebook's parameters.
 Keys are checked against the notebook's ``parameters`` cell before anything runs (papermill alone
-would silently ignore a misspelled one). Executed copies go to ``notebooks/executed/`` (git-ignored);
+would silently ignore a misspelled one). Executed copies go to ``results/notebooks/`` (git-ignored);
 figures and tables to ``figures/``.
 """
 
@@ -15,14 +15,15 @@ from typing import Any
 
 import yaml
 
-from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR
+from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR, RESULTS_DIR
 from fml.settings import ConfigError, unknown_key_error
 
 NOTEBOOKS = ("00_quickstart", "01_model_accuracy", "02_planner_comparison", "03_benchmark")
 """The study's notebooks, in reading order (one per section of the paper)."""
 SCALES = ("smoke", "default", "paper")
 """smoke: seconds to minutes (tests); default: what ``make reproduce`` runs; paper: full protocol."""
-EXECUTED_DIR = NOTEBOOKS_DIR / "executed"
+EXECUTED_DIR = RESULTS_DIR / "notebooks"
+"""Executed copies of the notebooks (git-ignored, with the other products of a reproduction)."""
 
 
 def notebook_path(name: str) -> Path:
