@@ -162,6 +162,16 @@ def _rand_int(low, high, state):
 
 
 # -- the builder --------------------------------------------------------------------------------
+@numba.njit(cache=True, nogil=True, inline="always")
+def _next_split(vals, p, end):
+    """sklearn's next_p: the next split position after ``p``, skipping values within 1e-7
+    (float32) of their predecessor; ``end`` when there is none."""
+    p += 1
+    while p < end and vals[p] <= vals[p - 1] + FEATURE_THRESHOLD:
+        p += 1
+    return p
+
+
 @numba.njit(cache=True, nogil=True)
 def _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end):
     """Bring samples[start:end] to the order sklearn's sorts left: the unique sorted order of
@@ -191,9 +201,7 @@ def _tied_upper_bound(vals, yv, start, end, sum_total, w_node, abs_total):
     pos = start
     p = start
     while p < end:
-        p += 1
-        while p < end and vals[p] <= vals[p - 1] + FEATURE_THRESHOLD:
-            p += 1
+        p = _next_split(vals, p, end)
         if p == end:
             continue
         for q in range(pos, p):
@@ -363,9 +371,7 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                 pos = start
                 p = start
                 while p < end:
-                    p += 1
-                    while p < end and vals[p] <= vals[p - 1] + FEATURE_THRESHOLD:
-                        p += 1
+                    p = _next_split(vals, p, end)
                     p_prev = p - 1
                     if p == end:
                         continue
