@@ -1,4 +1,5 @@
-"""The exact tree builder grows scikit-learn's trees, bit for bit."""
+"""The exact tree builder grows scikit-learn's trees: structure, thresholds and values bit for
+bit in every order mode; impurity bit for bit when replayed, within rounding when order-free."""
 
 import numpy as np
 import pytest
@@ -7,19 +8,32 @@ from sklearn.tree import DecisionTreeRegressor
 
 from fml.experiment.train import prepare, run
 from fml.models import DecomposedForwardModel, ModelConfig
-from fml.models.cart import SKLEARN_VERSION, SortedInputs, build_tree
+from fml.models.cart import ORDERS, SKLEARN_VERSION, SortedInputs, build_tree
 
-FIELDS = ("children_left", "children_right", "feature", "threshold", "value", "n_node_samples",
-          "impurity")  # fmt: skip
+STRUCTURE = ("children_left", "children_right", "feature", "threshold", "value", "n_node_samples")
 
 
-def identical(a, b) -> bool:
+def identical(a, b, impurity: str = "exact") -> bool:
+    """Same tree; ``impurity`` "exact" (bit for bit) or "close" (order-free rounding)."""
     ta, tb = a.tree_, b.tree_
-    return (
+    if not (
         ta.node_count == tb.node_count
         and ta.max_depth == tb.max_depth
-        and all(np.array_equal(getattr(ta, k), getattr(tb, k)) for k in FIELDS)
-    )
+        and all(np.array_equal(getattr(ta, k), getattr(tb, k)) for k in STRUCTURE)
+    ):
+        return False
+    if impurity == "exact":
+        return np.array_equal(ta.impurity, tb.impurity)
+    # order-free squared sums round differently: relative 1e-6 of the value or of the root's
+    scale = max(abs(tb.impurity[0]), 1e-300)
+    return bool(np.allclose(ta.impurity, tb.impurity, rtol=1e-6, atol=1e-9 * scale))
+
+
+def float32_deltas(rng, n):
+    """Targets like the decomposed model's: differences of float32 states."""
+    s = rng.normal(size=n).astype(np.float32)
+    nxt = (s + np.float32(0.05) * rng.normal(size=n).astype(np.float32)).astype(np.float32)
+    return s.astype(np.float64) - nxt.astype(np.float64)
 
 
 def test_the_pinned_sklearn_version_is_the_one_installed():
@@ -31,8 +45,9 @@ def test_the_pinned_sklearn_version_is_the_one_installed():
     )
 
 
+@pytest.mark.parametrize("order", ORDERS)
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_identical_to_sklearn_on_random_data_with_ties(seed):
+def test_identical_to_sklearn_on_random_data_with_ties(seed, order):
     rng = np.random.default_rng(seed)
     n = 800
     X = rng.normal(size=(n, 6))
@@ -40,16 +55,44 @@ def test_identical_to_sklearn_on_random_data_with_ties(seed):
     X[:, 4] = rng.integers(0, 3, n)  # a discrete column
     X[:, 5] = 1.0  # a constant column
     X[n // 2 :, 1] = X[: n // 2, 1]  # duplicated values
-    for y in (np.sin(X[:, 0]) + X[:, 1] * X[:, 4] + 0.05 * rng.normal(size=n),
+    reward = np.where(rng.random(n) < 0.4, 0.0, 20 * rng.normal(size=n))  # rounds near the root
+    for y in (np.sin(X[:, 0]) + X[:, 1] * X[:, 4] + 0.05 * rng.normal(size=n),  # rounds anywhere
               (X[:, 2] > 0).astype(float),  # constant targets in many nodes
-              np.round(rng.normal(size=n), 2)):  # fmt: skip
+              np.round(rng.normal(size=n), 2),
+              float32_deltas(rng, n) * (1 + X[:, 4]),  # exact sums: order-free
+              reward):  # fmt: skip
         inputs = SortedInputs()
         inputs.update(X)
         for rs in (0, 3, 99):
-            a = build_tree(inputs, y, rs)
+            a = build_tree(inputs, y, rs, order=order)
             b = DecisionTreeRegressor(random_state=rs).fit(X, y)
-            assert identical(a, b)
+            assert identical(a, b, "exact" if order == "replay" else "close")
             np.testing.assert_array_equal(a.predict(X[:50] + 0.01), b.predict(X[:50] + 0.01))
+            if order == "replay":
+                assert a.fml_replayed_ == a.tree_.node_count
+
+
+def test_order_free_growth_where_sums_are_exact_and_replay_where_they_round():
+    rng = np.random.default_rng(5)
+    n = 2000
+    X = rng.normal(size=(n, 4)).astype(np.float32)
+    X[:, 3] = rng.integers(0, 2, n)
+    inputs = SortedInputs()
+    inputs.update(X)
+    deltas = float32_deltas(rng, n)
+    a = build_tree(inputs, deltas, 1)
+    assert a.fml_replayed_ == 0 and a.fml_uncertain_ == 0  # every sum exact
+    assert identical(a, DecisionTreeRegressor(random_state=1).fit(X, deltas), "close")
+    rounding = rng.normal(size=n)  # 53-bit targets: sums round until nodes are tiny
+    b = build_tree(inputs, rounding, 1)
+    assert b.fml_replayed_ > b.tree_.node_count // 2
+    assert identical(b, DecisionTreeRegressor(random_state=1).fit(X, rounding), "close")
+    mixed = np.where(rng.random(n) < 0.5, 0.0, 30 * rng.normal(size=n))  # like a reward
+    c = build_tree(inputs, mixed, 1)
+    assert 0 < c.fml_replayed_ < c.tree_.node_count  # replayed near the root, free below
+    assert identical(c, DecisionTreeRegressor(random_state=1).fit(X, mixed), "close")
+    with pytest.raises(ValueError, match="order"):
+        build_tree(inputs, mixed, 1, order="fast")
 
 
 @pytest.mark.parametrize("task", ["CartPole-v1", "Pendulum-v1", "LunarLander-v3"])
@@ -61,7 +104,9 @@ def test_identical_to_sklearn_on_a_real_run(task):
     X, Y = model.X[:n], model.Y[:n]
     for j, est in enumerate(model.estimators):
         ref = DecisionTreeRegressor(random_state=int(model._seeds[j])).fit(X, Y[:, j])
-        assert identical(est, ref), (task, j)
+        assert identical(est, ref, "close"), (task, j)
+        replayed = build_tree(model._sorted, Y[:, j], int(model._seeds[j]), order="replay")
+        assert identical(replayed, ref), (task, j)
 
 
 def test_merged_sorted_inputs_equal_a_fresh_sort():
@@ -76,7 +121,8 @@ def test_merged_sorted_inputs_equal_a_fresh_sort():
     vals_fresh = np.take_along_axis(fresh.XT, fresh.order, axis=1)
     np.testing.assert_array_equal(vals_inc, vals_fresh)  # sorted values agree (ties may permute)
     y = rng.normal(size=500)
-    assert identical(build_tree(inc, y, 5), build_tree(fresh, y, 5))
+    for order in ORDERS:
+        assert identical(build_tree(inc, y, 5, order=order), build_tree(fresh, y, 5, order=order))
 
 
 def test_model_falls_back_to_sklearn_when_asked_or_needed():

@@ -2,29 +2,32 @@
 
 The trees are the ones scikit-learn builds with default settings (CART, squared error, best split
 over all features, fully grown, ``min_samples_leaf=1``) and the same ``random_state``: the same
-structure, thresholds and leaf values, bit for bit (tested against sklearn; the rules followed are
-those of the pinned version, :data:`SKLEARN_VERSION`). The builder replays sklearn's algorithm
-step by step — its xorshift feature draws and Fisher-Yates feature order with constant-feature
-bookkeeping, its scan of split positions with the 1e-7 feature threshold, its incremental
-left/right sums (forward, or backward from the node total when that is shorter), its in-place
-partition of the sample order, its leaf rules — so every floating-point sum is taken over the same
-samples in the same order as sklearn's.
+structure, thresholds, sample counts and leaf values, bit for bit (tested against sklearn; the
+rules followed are those of the pinned version, :data:`SKLEARN_VERSION`). The builder replays
+sklearn's algorithm step by step — its xorshift feature draws and Fisher-Yates feature order with
+constant-feature bookkeeping, its scan of split positions with the 1e-7 feature threshold, its
+incremental left/right sums, its in-place partition of the sample order, its leaf rules.
 
 What makes it faster is what this workload has and sklearn cannot assume:
 
 - every target of the decomposed model shares one input matrix, so each feature is sorted once
   per refit (:class:`SortedInputs`), and as data only grows, the sorted orders of a refit are the
   previous ones merged with the new rows;
-- down the tree, each feature's sorted order is split stably into the children, so a node
-  never sorts a feature whose values are distinct there (a sort's result is then unique, so the
-  node's sample order equals sklearn's). Only where a feature has tied values in a node — the
-  discrete action columns, mostly — is sklearn's introsort replayed, on the node's current sample
-  order, to reproduce the order of the ties exactly.
+- down the tree, each feature's sorted order is split stably into the children: no node sorts;
+- the targets are differences of float32 states (and integer rewards), so in most nodes every
+  sum of targets is exact whatever the order of its terms (:func:`_exactness`). sklearn's sample
+  order — which depends on how its introsort permuted tied values, and which the builder would
+  otherwise have to replay node by node — then cannot change a single sum, proxy, split or
+  value: such nodes grow *order-free*. Only nodes whose sums can round (continuous float64
+  rewards, mostly near the root) replay sklearn's sorts of tied features.
 
+What can differ from sklearn, and the knob that removes it, is in :func:`build_tree`.
 Inputs must be finite (no missing values); the model falls back to sklearn otherwise.
 """
 
 from __future__ import annotations
+
+import math
 
 import numba
 import numpy as np
@@ -187,7 +190,7 @@ def _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end):
 
 
 @numba.njit(cache=True, nogil=True)
-def _tied_upper_bound(vals, yv, start, end, sum_total, w_node, abs_total):
+def _tied_upper_bound(vals, y, iv, start, end, sum_total, w_node, abs_total):
     """An upper bound of a feature's best proxy improvement whatever the order of its ties.
 
     Sums over the same samples in two orders differ by at most (n - 1) eps sum|y| each; the bound
@@ -205,7 +208,7 @@ def _tied_upper_bound(vals, yv, start, end, sum_total, w_node, abs_total):
         if p == end:
             continue
         for q in range(pos, p):
-            sum_left += yv[q]
+            sum_left += y[iv[q]]
             w_left += 1.0
         pos = p
         w_right = w_node - w_left
@@ -219,56 +222,151 @@ def _tied_upper_bound(vals, yv, start, end, sum_total, w_node, abs_total):
 
 
 @numba.njit(cache=True, nogil=True)
-def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mgl):
-    """Grow one tree; fills the node arrays, returns (node_count, max_depth)."""
+def _low_bit(v):
+    """(exponent of the lowest set bit, significant bits) of a float64; (32767, 0) for 0."""
+    if v == 0.0 or not np.isfinite(v):
+        return np.int16(32767 if v == 0.0 else -32768), np.int16(0 if v == 0.0 else 99)
+    m, ex = math.frexp(abs(v))  # |v| = m 2**ex, 0.5 <= m < 1
+    mi = np.int64(m * 9007199254740992.0)  # m 2**53: an integer of 53 bits
+    tz = math.frexp(float(mi & -mi))[1] - 1  # its trailing zero bits
+    return np.int16(ex - 53 + tz), np.int16(53 - tz)
+
+
+@numba.njit(cache=True, nogil=True)
+def _exactness(y, low, bits, order, start, end):
+    """Whether sums of the targets ``y[order[start:end]]`` are exact in every order: (sums,
+    squared sums).
+
+    Every target is a multiple of 2**e, e the smallest exponent of their lowest set bits; a sum
+    of any of them in any order is then a multiple of 2**e no larger than sum|y|, exactly
+    representable while sum|y| < 2**(53 + e): no addition rounds, so no order can matter.
+    Differences of float32 states (the decomposed model's targets) and integer rewards usually
+    pass once a node is small enough; continuous float64 rewards rarely do. Squared sums pass
+    likewise when every y*y is exact (at most 26 significant bits) and sum y*y < 2**(53 + 2e).
+    """
+    e_min = 32767
+    max_bits = 0
+    abs_sum = 0.0
+    sq_sum = 0.0
+    for q in range(start, end):
+        i = order[q]
+        if low[i] < e_min:
+            e_min = low[i]
+        if bits[i] > max_bits:
+            max_bits = bits[i]
+        abs_sum += abs(y[i])
+        sq_sum += y[i] * y[i]
+    if e_min == 32767:
+        return True, True  # all zero
+    if e_min < -1000:
+        return False, False  # not finite
+    # the float sums above round too: keep a factor of two in hand
+    sums = abs_sum < math.ldexp(1.0, 52 + e_min)
+    sq = sums and max_bits <= 26 and sq_sum < math.ldexp(1.0, 52 + 2 * e_min)
+    return sums, sq
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _order_err(m, total):
+    """A bound on how much sequential sums of the same ``m`` terms >= 0 (total ``total``) can
+    differ between two orders: 2 gamma_(m-1) total, none for one or two terms."""
+    if m <= 2.0:
+        return 0.0
+    return 1.01 * (m - 1.0) * EPSILON * total
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _quotient_err(e_sum, w, sq, impurity):
+    """Bound on |impurity - sklearn's| when its squared sum is off by at most ``e_sum``."""
+    if e_sum == 0.0:
+        return 0.0
+    return e_sum / w + 2.0 * EPSILON * (abs(sq) / w + abs(impurity))
+
+
+@numba.njit(cache=True, nogil=True)
+def _scan_order_free(vals, y, iv, start, end, sum_total, w_node, best_proxy):
+    """sklearn's scan of one feature's split positions when sums are exact in any order.
+
+    ``vals[start:end]`` are the feature's values in sorted order and ``y[iv[q]]`` the target at
+    position ``q``. sklearn updates its left sums forward, or backward from the node total after
+    a long jump; with exact sums both give the same value, so one forward pass does. Returns the
+    best proxy and its position (``end`` when no position beats ``best_proxy``).
+    """
+    best_pos = end
+    sum_left = 0.0
+    for q in range(start, end - 1):
+        sum_left += 1.0 * y[iv[q]]
+        if vals[q + 1] > vals[q] + FEATURE_THRESHOLD:
+            w_left = float(q + 1 - start)
+            w_right = w_node - w_left
+            sum_right = sum_total - sum_left
+            proxy = sum_left * sum_left / w_left + sum_right * sum_right / w_right
+            if proxy > best_proxy:
+                best_proxy = proxy
+                best_pos = q + 1
+    return best_proxy, best_pos
+
+
+@numba.njit(cache=True, nogil=True)
+def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, val, mgl):
+    """Grow one tree; fills the node arrays, returns (node_count, max_depth, n_uncertain,
+    n_replayed): ``n_replayed`` nodes replayed sklearn's sample order.
+
+    A node is grown *replayed* (sklearn's sample order reproduced, ties included, so every sum
+    is taken in sklearn's order) or *order-free*: where every sum of its targets is exact in any
+    order (:func:`_exactness`), no order can change a sum, a proxy, a split or a value, so no tie
+    is replayed. Order-freedom passes to every descendant (their sums are sub-sums), and a
+    replayed node's parent is replayed, so replayed nodes always know sklearn's order.
+    Squared sums may still round in order-free nodes: impurities may then differ from sklearn's
+    in the last bits, and ``n_uncertain`` counts the leaf or improvement tests that fell within
+    that rounding (decided with our value; sklearn's summation order could decide either way).
+
+    ``mode``: 0 replays every node; 1 grows order-free wherever sums are exact. Node modes: 0
+    replayed, 1 order-free, 2 order-free with exact squared sums (nothing can differ below).
+    """
     F, n = XT.shape
-    S = root_sorted.copy()  # per-feature sorted sample order, split stably down the tree
+    S = root_sorted.astype(np.int32)  # per-feature sorted sample order, split stably down the tree
     SV = np.empty((F, n), dtype=np.float32)  # the feature's values in that order
-    SY = np.empty((F, n), dtype=np.float64)  # the target in that order
     for f in range(F):
         for q in range(n):
             SV[f, q] = XT[f, S[f, q]]
-            SY[f, q] = y[S[f, q]]
     tmpv = np.empty(n, dtype=np.float32)
-    tmpy = np.empty(n, dtype=np.float64)
-    ys = np.empty(n, dtype=np.float64)  # y in the order of the feature being scanned
     pending = np.empty(F, dtype=np.int64)
-    samples = np.arange(n)  # sklearn's sample order, replayed
+    samples = np.arange(n).astype(np.int32)  # sklearn's sample order, replayed (mode 0)
     has_ties = np.zeros(F, dtype=np.bool_)  # a feature without equal values never ties in a node
-    # Integer targets (e.g. CartPole's 0/1 reward) sum exactly in any order, so the order of ties
-    # cannot change a single bit of the tree: no tie needs replaying.
-    int_y = True
-    abs_sum = 0.0
+    low = np.empty(n, dtype=np.int16)  # per target: exponent of its lowest set bit
+    bits = np.empty(n, dtype=np.int16)  # and its significant bits
     for q in range(n):
-        abs_sum += abs(y[q])
-        if y[q] != np.floor(y[q]):
-            int_y = False
-            break
-    if int_y and abs_sum * abs_sum >= 2.0**52:
-        int_y = False
-    if not int_y:
-        for f in range(F):
-            for q in range(1, n):
-                if SV[f, q] == SV[f, q - 1]:
-                    has_ties[f] = True
-                    break
+        low[q], bits[q] = _low_bit(y[q])
+    for f in range(F):
+        for q in range(1, n):
+            if SV[f, q] == SV[f, q - 1]:
+                has_ties[f] = True
+                break
     features = np.arange(F)
     constant_features = np.zeros(F, dtype=np.int64)
     fv = np.empty(n, dtype=np.float32)
-    tmp = np.empty(n, dtype=np.int64)
-    goes_left = np.zeros(n, dtype=np.bool_)
+    tmp = np.empty(n, dtype=np.int32)
+    goes_left = np.zeros(n, dtype=np.uint8)
+    skip = np.zeros(F, dtype=np.bool_)
     state = np.empty(1, dtype=np.uint32)
     state[0] = np.uint32(seed)
-    # stack of (start, end, depth, parent, is_left, impurity, n_constant)
-    st_i = np.empty((n + 1, 6), dtype=np.int64)
+    # stack of (start, end, depth, parent, is_left, n_constant, f_ord, parent's node mode),
+    # impurity and its error bound
+    st_i = np.empty((n + 1, 8), dtype=np.int64)
     st_f = np.empty(n + 1, dtype=np.float64)
+    st_e = np.zeros(n + 1, dtype=np.float64)  # mode 1: bound on |impurity - sklearn's impurity|
     top = 0
     st_i[0, 0], st_i[0, 1], st_i[0, 2], st_i[0, 3], st_i[0, 4], st_i[0, 5] = 0, n, 0, -2, 0, 0
+    st_i[0, 6] = 0
+    st_i[0, 7] = -1  # the root: its sample order is sklearn's (0..n-1)
     st_f[0] = np.inf
     top = 1
     w_total = float(n)
     node_count = 0
     max_depth = 0
+    n_uncertain = 0
+    n_replayed = 0
     first = True
     while top > 0:
         top -= 1
@@ -280,17 +378,42 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
             st_i[top, 4],
             st_i[top, 5],
         )
+        f_ord = st_i[top, 6]  # a feature whose order S[f_ord, start:end] holds the node's samples
+        parent_mode = st_i[top, 7]
         impurity = st_f[top]
+        imp_err = st_e[top]
         n_node = end - start
-        # criterion.init: sums in the node's sample order
+        # this node's mode: 0 replayed, 1 order-free (squared sums may round), 2 exact throughout
+        entry_exact = parent_mode <= 0  # samples[start:end] holds sklearn's order
+        if mode == 0:
+            node_mode = 0
+        elif parent_mode == 2:
+            node_mode = 2
+        else:
+            sums_ok, sq_ok = _exactness(y, low, bits, S[f_ord] if not entry_exact else samples,
+                                        start, end)  # fmt: skip
+            node_mode = 2 if sq_ok else 1 if sums_ok else 0
+            if parent_mode == 1 and node_mode == 0:
+                node_mode = 1  # (sums stay exact below an order-free node)
+        if node_mode == 0:
+            n_replayed += 1
+        # criterion.init: sums in the node's sample order (order-free: any order; sklearn's where
+        # it is known, for exact squared sums)
         sum_total = 0.0
         sq_total = 0.0
         w_node = 0.0
-        for q in range(start, end):
-            yi = y[samples[q]]
-            sum_total += 1.0 * yi
-            sq_total += (1.0 * yi) * yi
-            w_node += 1.0
+        if entry_exact:
+            for q in range(start, end):
+                yi = y[samples[q]]
+                sum_total += 1.0 * yi
+                sq_total += (1.0 * yi) * yi
+                w_node += 1.0
+        else:
+            for q in range(start, end):
+                yi = y[S[f_ord, q]]
+                sum_total += 1.0 * yi
+                sq_total += (1.0 * yi) * yi
+                w_node += 1.0
         is_leaf = n_node < 2
         if first:
             impurity = sq_total / w_node - (sum_total / w_node) ** 2
@@ -302,14 +425,18 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
         best_mgl = False
         imp_left = np.inf
         imp_right = np.inf
+        err_left = 0.0
+        err_right = 0.0
         improvement = -np.inf
         n_total = n_known
+        replay_now = node_mode == 0
         if not is_leaf:
             lazy = -1  # feature whose sorted order samples[start:end] should hold, if any
             n_pending = 0  # tied features sorted since then (replayed in order when needed)
             abs_total = 0.0
-            for q in range(start, end):
-                abs_total += abs(y[samples[q]])
+            if node_mode == 0:
+                for q in range(start, end):
+                    abs_total += abs(y[samples[q]])
             best_proxy = -np.inf
             f_i = F
             n_visited = 0
@@ -326,7 +453,7 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                 f = features[f_j]
                 # sort samples[start:end] by feature f, as sklearn would
                 tied = False
-                if has_ties[f]:
+                if has_ties[f] and (node_mode == 0 or (entry_exact and node_mode == 1)):
                     for q in range(start + 1, end):
                         if SV[f, q] == SV[f, q - 1]:
                             tied = True
@@ -341,7 +468,7 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                     lazy = f
                     n_pending = 0
                 vals = SV[f]
-                yv = SY[f]
+                iv = S[f]  # the scanned order: y[iv[q]] is the target at position q
                 if vals[end - 1] <= vals[start] + FEATURE_THRESHOLD:
                     features[f_j], features[n_total] = features[n_total], features[f_j]
                     n_found += 1
@@ -349,11 +476,11 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                     continue
                 f_i -= 1
                 features[f_i], features[f_j] = features[f_j], features[f_i]
-                if tied:
+                if tied and node_mode == 0:
                     # Bound this feature's proxies from sums in our (stable) tie order: if even
                     # the bound cannot beat the best, the exact sums cannot either.
                     upper = _tied_upper_bound(
-                        SV[f], SY[f], start, end, sum_total, w_node, abs_total
+                        SV[f], y, S[f], start, end, sum_total, w_node, abs_total
                     )
                     if not (upper > best_proxy):
                         continue
@@ -361,10 +488,18 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                     _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end)
                     lazy = -1
                     n_pending = 0
-                    for q in range(start, end):
-                        ys[q] = y[samples[q]]
                     vals = fv
-                    yv = ys
+                    iv = samples
+                if node_mode != 0:
+                    proxy, p = _scan_order_free(vals, y, iv, start, end, sum_total, w_node,
+                                                best_proxy)  # fmt: skip
+                    if p < end:
+                        best_proxy = proxy
+                        best_pos = p
+                        best_f = f
+                        best_thr = np.float64(vals[p - 1]) / 2.0 + np.float64(vals[p]) / 2.0
+                        best_mgl = (p - start) > (end - p)
+                    continue
                 # criterion.reset, then scan the split positions
                 sum_left = 0.0
                 w_left = 0.0
@@ -378,13 +513,13 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                     # criterion.update(p)
                     if (p - pos) <= (end - p):
                         for q in range(pos, p):
-                            sum_left += 1.0 * yv[q]
+                            sum_left += 1.0 * y[iv[q]]
                             w_left += 1.0
                     else:
                         sum_left = sum_total
                         w_left = w_node
                         for q in range(end - 1, p - 1, -1):
-                            sum_left -= 1.0 * yv[q]
+                            sum_left -= 1.0 * y[iv[q]]
                             w_left -= 1.0
                     w_right = w_node - w_left
                     sum_right = sum_total - sum_left
@@ -396,11 +531,64 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
                         best_f = f
                         best_thr = np.float64(vals[p_prev]) / 2.0 + np.float64(vals[p]) / 2.0
                         best_mgl = (p - start) > (end - p)
-            # the order the last sorts left
-            _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end)
+            replay_now = node_mode == 0
+            if best_pos < end and node_mode != 0:
+                # sums are exact in any order: take the children's from the best feature's order
+                sum_left = 0.0
+                w_left = 0.0
+                sq_left = 0.0
+                for q in range(start, best_pos):
+                    yi = y[S[best_f, q]]
+                    sum_left += 1.0 * yi
+                    sq_left += 1.0 * yi * yi
+                    w_left += 1.0
+                w_right = w_node - w_left
+                sum_right = sum_total - sum_left
+                sq_right = sq_total - sq_left
+                imp_left = sq_left / w_left - (sum_left / w_left) ** 2
+                imp_right = sq_right / w_right - (sum_right / w_right) ** 2
+                improvement = (w_node / w_total) * (
+                    impurity - (w_right / w_node * imp_right) - (w_left / w_node * imp_left)
+                )
+                if node_mode == 1:
+                    # Our squared sums run in another order than sklearn's (the node's total
+                    # excepted where its order is sklearn's): bound the difference, and where
+                    # it could flip the improvement test or a child's leaf test, replay
+                    # sklearn's order here if it is known, else count the test.
+                    e_tot = 0.0 if entry_exact else _order_err(w_node, sq_total)
+                    e_l = _order_err(w_left, sq_left)
+                    e_r = e_tot + e_l
+                    if e_r > 0.0:
+                        e_r += EPSILON * abs(sq_right)
+                    err_left = _quotient_err(e_l, w_left, sq_left, imp_left)
+                    err_right = _quotient_err(e_r, w_right, sq_right, imp_right)
+                    err_imp = (w_node / w_total) * (
+                        imp_err + w_right / w_node * err_right + w_left / w_node * err_left
+                    )
+                    if err_imp > 0.0:
+                        err_imp += 4.0 * EPSILON * (w_node / w_total) * (
+                            abs(impurity) + abs(imp_right) + abs(imp_left)
+                        )
+                    unsure = (
+                        (err_imp > 0.0 and abs(improvement + EPSILON) <= err_imp)
+                        or (w_left >= 2.0 and err_left > 0.0
+                            and abs(imp_left - EPSILON) <= err_left)
+                        or (w_right >= 2.0 and err_right > 0.0
+                            and abs(imp_right - EPSILON) <= err_right)
+                    )  # fmt: skip
+                    if unsure:
+                        if entry_exact and imp_err == 0.0:
+                            replay_now = True
+                        else:
+                            n_uncertain += 1
+            if replay_now:
+                # the order the last sorts left
+                _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end)
+                err_left = 0.0
+                err_right = 0.0
             lazy = -1
             n_pending = 0
-            if best_pos < end:
+            if replay_now and best_pos < end:
                 # partition_samples_final
                 ps = start
                 pe = end
@@ -465,37 +653,64 @@ def _build(XT, y, root_sorted, seed, left, right, feat, thr, imp, nsamp, val, mg
         thr[node] = best_thr
         mgl[node] = 1 if best_mgl else 0
         # split every feature's sorted order stably into the two children
-        for q in range(start, end):
-            goes_left[samples[q]] = q < best_pos
+        if replay_now:
+            for q in range(start, end):
+                goes_left[samples[q]] = 1 if q < best_pos else 0
+        else:
+            for q in range(start, end):
+                goes_left[S[best_f, q]] = 1 if q < best_pos else 0
+        # a lopsided split is predictable: branch; a balanced one is not: write both ways
+        lopsided = 8 * min(best_pos - start, end - best_pos) < end - start
+        # features constant here stay constant below and are never read again: not split
+        for k in range(n_total):
+            skip[constant_features[k]] = True
         for f in range(F):
+            if skip[f]:
+                skip[f] = False
+                continue
             a = start
             b = 0
-            for q in range(start, end):
-                s_ = S[f, q]
-                if goes_left[s_]:
+            if lopsided:
+                for q in range(start, end):
+                    s_ = S[f, q]
+                    if goes_left[s_]:
+                        S[f, a] = s_
+                        SV[f, a] = SV[f, q]
+                        a += 1
+                    else:
+                        tmp[b] = s_
+                        tmpv[b] = SV[f, q]
+                        b += 1
+            else:
+                for q in range(start, end):
+                    s_ = S[f, q]
+                    v_ = SV[f, q]
+                    g = np.int64(goes_left[s_])
                     S[f, a] = s_
-                    SV[f, a] = SV[f, q]
-                    SY[f, a] = SY[f, q]
-                    a += 1
-                else:
+                    SV[f, a] = v_
                     tmp[b] = s_
-                    tmpv[b] = SV[f, q]
-                    tmpy[b] = SY[f, q]
-                    b += 1
+                    tmpv[b] = v_
+                    a += g
+                    b += 1 - g
             for q in range(b):
                 S[f, a + q] = tmp[q]
                 SV[f, a + q] = tmpv[q]
-                SY[f, a + q] = tmpy[q]
         # push right, then left (popped first)
         st_i[top, 0], st_i[top, 1], st_i[top, 2] = best_pos, end, depth + 1
         st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 0, n_total
+        st_i[top, 6] = best_f
+        st_i[top, 7] = 0 if replay_now else node_mode
         st_f[top] = imp_right
+        st_e[top] = err_right
         top += 1
         st_i[top, 0], st_i[top, 1], st_i[top, 2] = start, best_pos, depth + 1
         st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 1, n_total
+        st_i[top, 6] = best_f
+        st_i[top, 7] = 0 if replay_now else node_mode
         st_f[top] = imp_left
+        st_e[top] = err_left
         top += 1
-    return node_count, max_depth
+    return node_count, max_depth, n_uncertain, n_replayed
 
 
 class SortedInputs:
@@ -537,12 +752,39 @@ class SortedInputs:
         self.order = order
 
 
-def build_tree(inputs: SortedInputs, y: np.ndarray, random_state: int) -> DecisionTreeRegressor:
+ORDERS = ("free", "strict", "replay")
+"""How :func:`build_tree` treats sklearn's sample order (see there)."""
+
+
+def build_tree(
+    inputs: SortedInputs, y: np.ndarray, random_state: int, *, order: str = "free"
+) -> DecisionTreeRegressor:
     """A fitted ``DecisionTreeRegressor(random_state=random_state)`` grown by the exact builder.
 
-    The returned estimator is a genuine sklearn estimator (its ``tree_`` set from the grown
-    arrays): ``predict``, ``plot_tree`` and the compiled path all work on it.
+    ``y`` has shape ``(n,)``, one target per row of ``inputs``. The returned estimator is a
+    genuine sklearn estimator (its ``tree_`` set from the grown arrays): ``predict``,
+    ``plot_tree`` and the compiled path all work on it.
+
+    ``order`` says where sklearn's sample order (which decides how its floating-point sums
+    round) is reproduced:
+
+    - ``"replay"``: everywhere. Every node field equals sklearn's, bit for bit.
+    - ``"strict"``: only in nodes whose sums of targets can round (:func:`_exactness`); the rest
+      grow *order-free*, where no order can change a sum, a proxy, a split or a value. Structure,
+      thresholds, sample counts and values (so every prediction) equal sklearn's bit for bit;
+      ``impurity`` may differ in the last bits (it is not used by ``predict``). A tree in which
+      that rounding could flip a leaf or improvement test is regrown with ``"replay"``.
+    - ``"free"`` (default): as ``"strict"``, but such a test is decided by our own rounding and
+      counted. Where it happens (a node of near-identical targets whose impurity is rounding
+      noise around 2.2e-16, the limit below which sklearn stops), sklearn's split-or-stop is
+      itself decided by its summation order; the predictions it can change differ by about the
+      spread of those targets.
+
+    Attributes set on the estimator: ``fml_replayed_`` (nodes grown replayed) and
+    ``fml_uncertain_`` (tests decided by our rounding; 0 unless ``order="free"``).
     """
+    if order not in ORDERS:
+        raise ValueError(f"order must be one of {ORDERS}, got {order!r}")
     F, n = inputs.XT.shape
     y = np.ascontiguousarray(y, dtype=np.float64)
     if y.shape[0] != n:
@@ -558,8 +800,12 @@ def build_tree(inputs: SortedInputs, y: np.ndarray, random_state: int) -> Decisi
     nsamp = np.empty(cap, np.int64)
     val = np.empty(cap, np.float64)
     mgl = np.empty(cap, np.uint8)
-    count, depth = _build(inputs.XT, y, inputs.order, seed, left, right, feat, thr, imp, nsamp,
-                          val, mgl)  # fmt: skip
+    mode = 0 if order == "replay" else 1
+    count, depth, uncertain, replayed = _build(inputs.XT, y, inputs.order, seed, mode, left, right,
+                                               feat, thr, imp, nsamp, val, mgl)  # fmt: skip
+    if uncertain and order == "strict":
+        count, depth, uncertain, replayed = _build(inputs.XT, y, inputs.order, seed, 0, left,
+                                                   right, feat, thr, imp, nsamp, val, mgl)  # fmt: skip
     nodes = np.zeros(count, dtype=NODE_DTYPE)
     nodes["left_child"] = left[:count]
     nodes["right_child"] = right[:count]
@@ -577,4 +823,6 @@ def build_tree(inputs: SortedInputs, y: np.ndarray, random_state: int) -> Decisi
     est.n_features_in_ = F
     est.n_outputs_ = 1
     est.max_features_ = F
+    est.fml_replayed_ = int(replayed)
+    est.fml_uncertain_ = int(uncertain)
     return est

@@ -52,9 +52,12 @@ class ModelConfig:
     """Keyword arguments for the regressor's constructor (sklearn defaults when empty)."""
     termination: Literal["reward_zero", "learned", "none"] = "reward_zero"
     """How episode ends are modelled: the original's zero reward, a learned classifier, or not."""
-    tree_builder: Literal["exact", "sklearn"] = "exact"
-    """Grow default decision trees with fml's exact builder (identical trees, shared sorted
-    inputs) or with scikit-learn itself; other regressors always use their own ``fit``."""
+    tree_builder: Literal["exact", "strict", "replay", "sklearn"] = "exact"
+    """How default decision trees are grown: by fml's builder (:mod:`fml.models.cart`), sharing
+    sorted inputs between targets and refits, or by scikit-learn itself. ``exact``: sklearn's
+    trees (structure, thresholds, values) except in documented rounding corner cases; ``strict``:
+    without those, at some cost; ``replay``: every node field sklearn's, bit for bit, slowest
+    (``cart.build_tree``'s ``order`` free/strict/replay). Other regressors use their own ``fit``."""
     compiled: bool = True
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
     rollout_threads: int = 1
@@ -156,10 +159,14 @@ class DecomposedForwardModel:
 
     # -- fitting -------------------------------------------------------------------------------
     @property
+    def _order(self) -> str:
+        return {"exact": "free", "strict": "strict", "replay": "replay"}[self.config.tree_builder]
+
+    @property
     def uses_exact_builder(self) -> bool:
         """Whether default trees are grown by :mod:`fml.models.cart` (same trees as sklearn)."""
         c = self.config
-        return c.tree_builder == "exact" and c.regressor == "tree" and not c.regressor_params
+        return c.tree_builder != "sklearn" and c.regressor == "tree" and not c.regressor_params
 
     @property
     def is_fitted(self) -> bool:
@@ -193,7 +200,7 @@ class DecomposedForwardModel:
             if self.learned_termination and j == self.obs_dim + 1:
                 return self._make(j).fit(X, y.astype(bool))
             if exact:
-                return build_tree(self._sorted, y, int(self._seeds[j]))
+                return build_tree(self._sorted, y, int(self._seeds[j]), order=self._order)
             return self._make(j).fit(X, y)
 
         threads = self.config.fit_threads or min(os.cpu_count() or 1, self.n_targets)
