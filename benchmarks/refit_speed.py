@@ -2,11 +2,14 @@
 
 For 5 targets (CartPole: 4 state dims + reward) and 9 targets (LunarLander: 8 + reward) at
 10k / 50k / 100k rows of random-play data with the faithful model's inputs, times one refit of all
-targets with sklearn sequential, sklearn over 2 threads, and the exact builder on 1 and 2 threads
-(fresh sorted inputs each time), checks that every tree is identical, and estimates the total
-refit time of a faithful 100,000-step CartPole run (a refit every 100 steps plus one per episode
-end, ~1,250 refits, cost taken as linear in rows between the measured sizes).
-Last line: ``refit_speedup_100k=<sklearn sequential / exact 1 thread, 5 targets, 100k rows>``.
+targets with sklearn sequential, sklearn over 2 threads, and fml's builder (``cart.build_tree``)
+with ``order="free"`` (the default) on 1 and 2 threads, ``"strict"`` and ``"replay"`` on 1 thread
+(fresh sorted inputs each time). Agreement with sklearn: trees with identical structure,
+thresholds, counts and values (``free``/``strict``), trees identical in every field including
+impurity (``replay``), and the share of identical predictions on perturbed rows (``free``).
+Estimates the total refit time of a faithful 100,000-step CartPole run (a refit every 100 steps
+plus one per episode end, ~1,250 refits, cost taken as linear in rows up to 100k).
+Last line: ``refit_speedup_100k=<sklearn sequential / free 1 thread, 5 targets, 100k rows>``.
 """
 
 from __future__ import annotations
@@ -55,12 +58,12 @@ def sklearn_fit(X, Y, threads):
         return list(pool.map(one, range(Y.shape[1])))
 
 
-def exact_fit(X, Y, threads):
+def exact_fit(X, Y, threads, order="free"):
     inputs = SortedInputs()
     inputs.update(X)
 
     def one(j):
-        return build_tree(inputs, Y[:, j], j)
+        return build_tree(inputs, Y[:, j], j, order=order)
 
     if threads == 1:
         return [one(j) for j in range(Y.shape[1])]
@@ -68,48 +71,74 @@ def exact_fit(X, Y, threads):
         return list(pool.map(one, range(Y.shape[1])))
 
 
-def same(a, b) -> bool:
+STRUCTURE = ("children_left", "children_right", "feature", "threshold", "value", "n_node_samples")
+
+
+def same(a, b, fields=STRUCTURE) -> bool:
     ta, tb = a.tree_, b.tree_
     return ta.node_count == tb.node_count and all(
-        np.array_equal(getattr(ta, k), getattr(tb, k))
-        for k in ("children_left", "children_right", "feature", "threshold", "value")
+        np.array_equal(getattr(ta, k), getattr(tb, k)) for k in fields
     )
+
+
+BUILDERS = [  # name, function, threads, order
+    ("sk seq", sklearn_fit, 1, None),
+    ("sk 2thr", sklearn_fit, 2, None),
+    ("free 1", exact_fit, 1, "free"),
+    ("free 2", exact_fit, 2, "free"),
+    ("strict 1", exact_fit, 1, "strict"),
+    ("replay 1", exact_fit, 1, "replay"),
+]
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sizes", nargs="*", type=int, default=[10_000, 50_000, 100_000])
+    p.add_argument("--tasks", nargs="*", default=["CartPole-v1", "LunarLander-v3"])
     args = p.parse_args(argv)
-    exact_fit(*random_play("CartPole-v1", 500), 1)  # compile (cached after the first run)
-    print(f"{'task':<16}{'targets':>8}{'rows':>8}{'sk seq':>9}{'sk 2thr':>9}{'exact 1':>9}"
-          f"{'exact 2':>9}{'speedup':>9}{'identical':>11}")  # fmt: skip
+    for order in ("free", "replay"):  # compile (cached after the first run)
+        exact_fit(*random_play("CartPole-v1", 500), 1, order)
+    head = "".join(f"{b[0]:>10}" for b in BUILDERS)
+    print(f"{'task':<16}{'targets':>8}{'rows':>8}{head}{'speedup':>9}"
+          f"{'same free':>10}{'strict':>7}{'replay':>7}{'pred':>8}")  # fmt: skip
     per_size = {}
-    for task in ("CartPole-v1", "LunarLander-v3"):
+    for task in args.tasks:
         X_all, Y_all = random_play(task, max(args.sizes))
         for n in args.sizes:
             X, Y = X_all[:n], Y_all[:n]
-            times = {}
-            fits = {}
-            for name, fn, th in [("sk1", sklearn_fit, 1), ("sk2", sklearn_fit, 2),
-                                 ("ex1", exact_fit, 1), ("ex2", exact_fit, 2)]:  # fmt: skip
+            times, fits = {}, {}
+            for name, fn, th, order in BUILDERS:
                 t0 = time.perf_counter()
-                fits[name] = fn(X, Y, th)
+                fits[name] = fn(X, Y, th) if order is None else fn(X, Y, th, order)
                 times[name] = time.perf_counter() - t0
-            ident = sum(same(a, b) for a, b in zip(fits["ex1"], fits["sk1"], strict=True))
-            speed = times["sk1"] / times["ex1"]
+            k = Y.shape[1]
+            ref = fits["sk seq"]
+            free = sum(same(a, b) for a, b in zip(fits["free 1"], ref, strict=True))
+            strict = sum(same(a, b) for a, b in zip(fits["strict 1"], ref, strict=True))
+            replay = sum(
+                same(a, b, STRUCTURE + ("impurity",))
+                for a, b in zip(fits["replay 1"], ref, strict=True)
+            )
+            rows = X[: min(n, 5000)] + np.random.default_rng(1).normal(
+                0, 0.01, (min(n, 5000), X.shape[1])
+            )
+            pred = np.mean([np.mean(a.predict(rows) == b.predict(rows))
+                            for a, b in zip(fits["free 1"], ref, strict=True)])  # fmt: skip
+            speed = times["sk seq"] / times["free 1"]
             if task == "CartPole-v1":
                 per_size[n] = times
-            print(f"{task:<16}{Y.shape[1]:>8}{n:>8}{times['sk1']:>9.2f}{times['sk2']:>9.2f}"
-                  f"{times['ex1']:>9.2f}{times['ex2']:>9.2f}{speed:>8.2f}x{ident:>6}/{Y.shape[1]}")  # fmt: skip
+            cells = "".join(f"{times[b[0]]:>10.2f}" for b in BUILDERS)
+            print(f"{task:<16}{k:>8}{n:>8}{cells}{speed:>8.2f}x{free:>6}/{k:<3}{strict:>4}/{k:<2}"
+                  f"{replay:>4}/{k:<2}{pred:>8.4f}", flush=True)  # fmt: skip
     if 100_000 in per_size:
         # refits at 100, 200, ..., 100k rows plus ~250 at episode ends: ~1,250 refits whose cost
         # grows about linearly with rows: total ~ 1,250 x cost(100k) / 2
-        for name in ("sk1", "ex1", "ex2"):
+        for name in ("sk seq", "free 1", "free 2", "replay 1"):
             est = 1250 * per_size[100_000][name] / 2 / 60
             print(
                 f"estimated refit time of a faithful 100k-step CartPole run, {name}: {est:.0f} min"
             )
-        print(f"refit_speedup_100k={per_size[100_000]['sk1'] / per_size[100_000]['ex1']:.2f}")
+        print(f"refit_speedup_100k={per_size[100_000]['sk seq'] / per_size[100_000]['free 1']:.2f}")
     return 0
 
 

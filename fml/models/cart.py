@@ -566,8 +566,11 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                         imp_err + w_right / w_node * err_right + w_left / w_node * err_left
                     )
                     if err_imp > 0.0:
-                        err_imp += 4.0 * EPSILON * (w_node / w_total) * (
-                            abs(impurity) + abs(imp_right) + abs(imp_left)
+                        err_imp += (
+                            4.0
+                            * EPSILON
+                            * (w_node / w_total)
+                            * (abs(impurity) + abs(imp_right) + abs(imp_left))
                         )
                     unsure = (
                         (err_imp > 0.0 and abs(improvement + EPSILON) <= err_imp)
