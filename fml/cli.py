@@ -144,10 +144,20 @@ def _cmd_store(args: argparse.Namespace) -> int:
     from fml.experiment.store import ResultsStore
     from fml.paths import RESULTS_DIR
 
-    index = ResultsStore(Path(args.dir) if args.dir else RESULTS_DIR).index()
+    store = ResultsStore(Path(args.dir) if args.dir else RESULTS_DIR)
+    index = store.index()
     with pd.option_context("display.width", 160, "display.max_columns", 20,
                            "display.max_colwidth", 60):  # fmt: skip
         print(index.drop(columns=["created"]).to_string(index=False) if len(index) else "empty")
+        if args.table2 and len(index):
+            from fml.analysis.tables import table2, to_markdown
+
+            table = table2(store.load())
+            ok = index[index["status"] == "ok"]
+            wall = ok.groupby(["task", "agent"])["wall_s"].mean().rename("wall_s").reset_index()
+            table = table.merge(wall, on=["task", "agent"], how="left")
+            print()
+            print(to_markdown(table))
     return 0
 
 
@@ -179,6 +189,11 @@ def build_parser() -> argparse.ArgumentParser:
     w.set_defaults(func=_cmd_sweep)
     st = sub.add_parser("store", help="list the runs in a results store")
     st.add_argument("dir", nargs="?", help="results folder (default: results/)")
+    st.add_argument(
+        "--table2",
+        action="store_true",
+        help="also print Table II (last-10 mean per task and agent, paper's value, mean wall s)",
+    )
     st.set_defaults(func=_cmd_store)
     r = sub.add_parser("reproduce", help="run every notebook with papermill; regenerate figures/")
     r.add_argument("--scale", default="default", help="smoke | default | paper")

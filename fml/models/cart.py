@@ -284,26 +284,38 @@ def _quotient_err(e_sum, w, sq, impurity):
 
 
 @numba.njit(cache=True, nogil=True)
-def _scan_order_free(vals, y, iv, start, end, sum_total, w_node, best_proxy):
+def _scan_order_free(x, y, iv, start, end, sum_total, w_node, best_proxy, inv):
     """sklearn's scan of one feature's split positions when sums are exact in any order.
 
-    ``vals[start:end]`` are the feature's values in sorted order and ``y[iv[q]]`` the target at
-    position ``q``. sklearn updates its left sums forward, or backward from the node total after
+    ``x[iv[q]]`` and ``y[iv[q]]`` are the feature's value and the target at sorted position
+    ``q``. sklearn updates its left sums forward, or backward from the node total after
     a long jump; with exact sums both give the same value, so one forward pass does. Returns the
     best proxy and its position (``end`` when no position beats ``best_proxy``).
+
+    sklearn's proxy is computed (two divisions) only where a cheap estimate with reciprocals
+    ``inv[k] = 1/k`` (off by a few ulps) says it could beat the best so far.
     """
+    cut = best_proxy - 1e-12 * abs(best_proxy)
     best_pos = end
     sum_left = 0.0
+    v = x[iv[start]]
     for q in range(start, end - 1):
         sum_left += 1.0 * y[iv[q]]
-        if vals[q + 1] > vals[q] + FEATURE_THRESHOLD:
-            w_left = float(q + 1 - start)
-            w_right = w_node - w_left
+        v_next = x[iv[q + 1]]
+        above = v_next > v + FEATURE_THRESHOLD
+        v = v_next
+        if above:
+            k = q + 1 - start
             sum_right = sum_total - sum_left
-            proxy = sum_left * sum_left / w_left + sum_right * sum_right / w_right
-            if proxy > best_proxy:
-                best_proxy = proxy
-                best_pos = q + 1
+            guess = sum_left * sum_left * inv[k] + sum_right * sum_right * inv[end - start - k]
+            if guess >= cut:
+                w_left = float(k)
+                w_right = w_node - w_left
+                proxy = sum_left * sum_left / w_left + sum_right * sum_right / w_right
+                if proxy > best_proxy:
+                    best_proxy = proxy
+                    best_pos = q + 1
+                    cut = best_proxy - 1e-12 * abs(best_proxy)
     return best_proxy, best_pos
 
 
@@ -326,11 +338,11 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
     """
     F, n = XT.shape
     S = root_sorted.astype(np.int32)  # per-feature sorted sample order, split stably down the tree
-    SV = np.empty((F, n), dtype=np.float32)  # the feature's values in that order
-    for f in range(F):
-        for q in range(n):
-            SV[f, q] = XT[f, S[f, q]]
-    tmpv = np.empty(n, dtype=np.float32)
+    gv = np.empty(n, dtype=np.float32)  # a feature's values in its sorted order (replayed nodes)
+    inv = np.empty(n + 1, dtype=np.float64)  # 1/k, for the scans' cheap estimates
+    inv[0] = 0.0
+    for k in range(1, n + 1):
+        inv[k] = 1.0 / k
     pending = np.empty(F, dtype=np.int64)
     samples = np.arange(n).astype(np.int32)  # sklearn's sample order, replayed (mode 0)
     has_ties = np.zeros(F, dtype=np.bool_)  # a feature without equal values never ties in a node
@@ -340,7 +352,7 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
         low[q], bits[q] = _low_bit(y[q])
     for f in range(F):
         for q in range(1, n):
-            if SV[f, q] == SV[f, q - 1]:
+            if XT[f, S[f, q]] == XT[f, S[f, q - 1]]:
                 has_ties[f] = True
                 break
     features = np.arange(F)
@@ -452,36 +464,38 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                 f_j += n_found
                 f = features[f_j]
                 # sort samples[start:end] by feature f, as sklearn would
+                Xf = XT[f]
+                iv = S[f]  # the sorted order: Xf[iv[q]], y[iv[q]] at position q
                 tied = False
                 if has_ties[f] and (node_mode == 0 or (entry_exact and node_mode == 1)):
                     for q in range(start + 1, end):
-                        if SV[f, q] == SV[f, q - 1]:
+                        if Xf[iv[q]] == Xf[iv[q - 1]]:
                             tied = True
                             break
                 if tied:
                     # sklearn's sort of tied values depends on the order it starts from: defer
                     # the replay until the exact order is needed (below, or after the loop)
-                    if SV[f, end - 1] != SV[f, start]:  # an all-equal sort changes nothing
+                    if Xf[iv[end - 1]] != Xf[iv[start]]:  # an all-equal sort changes nothing
                         pending[n_pending] = f
                         n_pending += 1
                 else:  # distinct values: the sorted order is unique (kept lazily)
                     lazy = f
                     n_pending = 0
-                vals = SV[f]
-                iv = S[f]  # the scanned order: y[iv[q]] is the target at position q
-                if vals[end - 1] <= vals[start] + FEATURE_THRESHOLD:
+                if Xf[iv[end - 1]] <= Xf[iv[start]] + FEATURE_THRESHOLD:
                     features[f_j], features[n_total] = features[n_total], features[f_j]
                     n_found += 1
                     n_total += 1
                     continue
                 f_i -= 1
                 features[f_i], features[f_j] = features[f_j], features[f_i]
+                if node_mode == 0:
+                    for q in range(start, end):
+                        gv[q] = Xf[iv[q]]
+                    vals = gv
                 if tied and node_mode == 0:
                     # Bound this feature's proxies from sums in our (stable) tie order: if even
                     # the bound cannot beat the best, the exact sums cannot either.
-                    upper = _tied_upper_bound(
-                        SV[f], y, S[f], start, end, sum_total, w_node, abs_total
-                    )
+                    upper = _tied_upper_bound(gv, y, iv, start, end, sum_total, w_node, abs_total)
                     if not (upper > best_proxy):
                         continue
                     # replay sklearn's sorts since the last unique order, this one last
@@ -491,13 +505,13 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                     vals = fv
                     iv = samples
                 if node_mode != 0:
-                    proxy, p = _scan_order_free(vals, y, iv, start, end, sum_total, w_node,
-                                                best_proxy)  # fmt: skip
+                    proxy, p = _scan_order_free(Xf, y, iv, start, end, sum_total, w_node,
+                                                best_proxy, inv)  # fmt: skip
                     if p < end:
                         best_proxy = proxy
                         best_pos = p
                         best_f = f
-                        best_thr = np.float64(vals[p - 1]) / 2.0 + np.float64(vals[p]) / 2.0
+                        best_thr = np.float64(Xf[iv[p - 1]]) / 2.0 + np.float64(Xf[iv[p]]) / 2.0
                         best_mgl = (p - start) > (end - p)
                     continue
                 # criterion.reset, then scan the split positions
@@ -678,26 +692,20 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                     s_ = S[f, q]
                     if goes_left[s_]:
                         S[f, a] = s_
-                        SV[f, a] = SV[f, q]
                         a += 1
                     else:
                         tmp[b] = s_
-                        tmpv[b] = SV[f, q]
                         b += 1
             else:
                 for q in range(start, end):
                     s_ = S[f, q]
-                    v_ = SV[f, q]
                     g = np.int64(goes_left[s_])
                     S[f, a] = s_
-                    SV[f, a] = v_
                     tmp[b] = s_
-                    tmpv[b] = v_
                     a += g
                     b += 1 - g
             for q in range(b):
                 S[f, a + q] = tmp[q]
-                SV[f, a + q] = tmpv[q]
         # push right, then left (popped first)
         st_i[top, 0], st_i[top, 1], st_i[top, 2] = best_pos, end, depth + 1
         st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 0, n_total
