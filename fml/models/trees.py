@@ -80,37 +80,50 @@ def _leaf_values(tree) -> np.ndarray:
     return value[:, 0, 0].astype(np.float64)
 
 
+@numba.njit(cache=True)
+def _fill(left, right, feat, thr, children, feature, threshold):
+    """One tree's nodes into the packed arrays; a leaf points at itself (feature 0)."""
+    for i in range(left.shape[0]):
+        if left[i] == -1:
+            children[i, 0] = i
+            children[i, 1] = i
+            feature[i] = 0
+        else:
+            children[i, 0] = left[i]
+            children[i, 1] = right[i]
+            feature[i] = feat[i]
+        threshold[i] = thr[i]
+
+
 def pack(estimators: list) -> PackedTrees:
     """Pack fitted tree estimators (one per target) into :class:`PackedTrees`."""
-    children, feats, thrs, vals, depths = [], [], [], [], []
-    tree_start = [0]
-    target_start = [0]
+    per_target = []
     for est in estimators:
         trees = tree_list(est)
         if trees is None or not is_packable(est):
             raise TypeError(f"cannot pack {type(est).__name__}")
+        per_target.append(trees)
+    total = sum(t.tree_.node_count for trees in per_target for t in trees)
+    children = np.empty((total, 2), dtype=np.int64)
+    feature = np.empty(total, dtype=np.int64)
+    threshold = np.empty(total, dtype=np.float64)
+    value = np.empty(total, dtype=np.float64)
+    tree_start, target_start, depths = [0], [0], []
+    for trees in per_target:
         for t in trees:
             tr = t.tree_
-            left = tr.children_left.astype(np.int64)
-            right = tr.children_right.astype(np.int64)
-            feat = tr.feature.astype(np.int64)
-            leaf = left == -1
-            own = np.arange(tr.node_count, dtype=np.int64)
-            left[leaf] = own[leaf]
-            right[leaf] = own[leaf]
-            feat[leaf] = 0
-            children.append(np.stack([left, right], axis=1))
-            feats.append(feat)
-            thrs.append(tr.threshold.astype(np.float64))
-            vals.append(_leaf_values(t))
+            a, b = tree_start[-1], tree_start[-1] + tr.node_count
+            _fill(tr.children_left, tr.children_right, tr.feature, tr.threshold,
+                  children[a:b], feature[a:b], threshold[a:b])  # fmt: skip
+            value[a:b] = _leaf_values(t)
             depths.append(int(tr.max_depth))
-            tree_start.append(tree_start[-1] + tr.node_count)
+            tree_start.append(b)
         target_start.append(target_start[-1] + len(trees))
     return PackedTrees(
-        children=np.ascontiguousarray(np.concatenate(children)),
-        feature=np.concatenate(feats),
-        threshold=np.concatenate(thrs),
-        value=np.concatenate(vals),
+        children=children,
+        feature=feature,
+        threshold=threshold,
+        value=value,
         tree_start=np.asarray(tree_start, dtype=np.int64),
         depth=np.asarray(depths, dtype=np.int64),
         target_start=np.asarray(target_start, dtype=np.int64),
