@@ -9,6 +9,8 @@ thresholds, counts and values (``free``/``strict``), trees identical in every fi
 impurity (``replay``), and the share of identical predictions on perturbed rows (``free``).
 Estimates the total refit time of a faithful 100,000-step CartPole run (a refit every 100 steps
 plus one per episode end, ~1,250 refits, cost taken as linear in rows up to 100k).
+``--real-steps N`` adds the rows of an N-step DFM CartPole run (refit=growing, seed 0): real
+trees cost more than random-play ones (see the README).
 Last line: ``refit_speedup_100k=<sklearn sequential / free 1 thread, 5 targets, 100k rows>``.
 """
 
@@ -24,6 +26,7 @@ from sklearn.tree import DecisionTreeRegressor
 
 from fml.agents import make_agent
 from fml.envs import make_env
+from fml.experiment.train import prepare, run
 from fml.models import DecomposedForwardModel, ModelConfig
 from fml.models.cart import SortedInputs, build_tree
 
@@ -45,6 +48,15 @@ def random_play(task: str, rows: int) -> tuple[np.ndarray, np.ndarray]:
         if term or trunc:
             obs, _ = env.reset()
             prev = obs
+    return model.X.copy(), model.Y.copy()
+
+
+def dfm_run(task: str, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """The model data of a faithful DFM run (seed 0) with ``refit=growing`` (fewer refits, so
+    the data comes faster; the trees are the faithful model's)."""
+    res = run(prepare("dfm", task, steps, 0, {"refit": "growing", "fit_threads": 1}),
+              keep_agent=True)  # fmt: skip
+    model = res.agent.model
     return model.X.copy(), model.Y.copy()
 
 
@@ -95,6 +107,8 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sizes", nargs="*", type=int, default=[10_000, 50_000, 100_000])
     p.add_argument("--tasks", nargs="*", default=["CartPole-v1", "LunarLander-v3"])
+    p.add_argument("--real-steps", type=int, default=0,
+                   help="also time the data of a DFM CartPole run of this many steps (its rows)")  # fmt: skip
     args = p.parse_args(argv)
     for order in ("free", "replay"):  # compile (cached after the first run)
         exact_fit(*random_play("CartPole-v1", 500), 1, order)
@@ -102,9 +116,14 @@ def main(argv=None) -> int:
     print(f"{'task':<16}{'targets':>8}{'rows':>8}{head}{'speedup':>9}"
           f"{'same free':>10}{'strict':>7}{'replay':>7}{'pred':>8}")  # fmt: skip
     per_size = {}
-    for task in args.tasks:
-        X_all, Y_all = random_play(task, max(args.sizes))
-        for n in args.sizes:
+    datasets = [(task, lambda t=task: random_play(t, max(args.sizes)), args.sizes)
+                for task in args.tasks]  # fmt: skip
+    if args.real_steps:
+        datasets.append(("CartPole DFM run", lambda: dfm_run("CartPole-v1", args.real_steps),
+                         [args.real_steps]))  # fmt: skip
+    for task, make_data, sizes in datasets:
+        X_all, Y_all = make_data()
+        for n in sizes:
             X, Y = X_all[:n], Y_all[:n]
             times, fits = {}, {}
             for name, fn, th, order in BUILDERS:

@@ -132,3 +132,21 @@ def test_model_falls_back_to_sklearn_when_asked_or_needed():
         2, 1, ModelConfig(regressor_params={"max_depth": 3}), np.random.default_rng(0)
     )
     assert not m.uses_exact_builder
+
+
+def test_the_tie_pruned_introsort_equals_sklearns_introsort():
+    from fml.models.cart import _sort, _sort_ties
+
+    rng = np.random.default_rng(3)
+    for n, levels in [(40, 5), (500, 40), (5000, 4900), (5000, 2), (3000, 3000)]:
+        x = rng.integers(0, levels, n).astype(np.float32)  # ties in proportion to n / levels
+        start_order = rng.permutation(n).astype(np.int32)
+        v1, s1 = x[start_order].copy(), start_order.copy()
+        _sort(v1, s1, 0, n)
+        sorted_s = np.argsort(x, kind="stable").astype(np.int32)
+        xs = x[sorted_s]
+        ties = np.concatenate([[0], np.cumsum(xs[1:] == xs[:-1])]).astype(np.int64)
+        v2, s2 = x[start_order].copy(), start_order.copy()
+        _sort_ties(v2, s2, 0, n, x, sorted_s, ties)
+        np.testing.assert_array_equal(s1, s2)
+        np.testing.assert_array_equal(v1, v2)

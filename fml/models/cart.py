@@ -176,9 +176,62 @@ def _next_split(vals, p, end):
 
 
 @numba.njit(cache=True, nogil=True)
-def _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end):
+def _sort_ties(v, s, lo0, n0, x, sorted_s, ties):
+    """sklearn's introsort of ``v[lo0:lo0+n0]`` (carrying ``s``), partitioning only where ties are.
+
+    The result equals :func:`_sort`'s. A sub-array the partitions leave holds exactly the values
+    between two pivots, so it occupies the same positions as in any sorted order; if it has no two
+    equal values its sorted arrangement is unique, and it is copied from ``sorted_s`` (the same
+    samples in a sorted order; ``x[i]`` is sample i's value) instead of being sorted. ``ties[q]`` counts the positions
+    ``lo0 < q' <= q`` whose value equals the one before, in sorted order.
+    """
+    if n0 == 0:
+        return
+    maxd0 = 2 * int(np.log2(n0))
+    stk = np.empty((128, 3), dtype=np.int64)
+    stk[0, 0], stk[0, 1], stk[0, 2] = lo0, n0, maxd0
+    top = 1
+    while top > 0:
+        top -= 1
+        lo, n, maxd = stk[top, 0], stk[top, 1], stk[top, 2]
+        while n > 1:
+            if ties[lo + n - 1] == ties[lo]:  # no two equal values here: the order is unique
+                for q in range(lo, lo + n):
+                    s[q] = sorted_s[q]
+                    v[q] = x[sorted_s[q]]
+                break
+            if n <= 15:
+                _insertion_sort(v, s, lo, n)
+                break
+            if maxd <= 0:
+                _heapsort(v, s, lo, n)
+                break
+            maxd -= 1
+            pivot = _median3(v, lo, n)
+            i = 0
+            left = 0
+            r = n
+            while i < r:
+                if v[lo + i] < pivot:
+                    _swap(v, s, lo + i, lo + left)
+                    i += 1
+                    left += 1
+                elif v[lo + i] > pivot:
+                    r -= 1
+                    _swap(v, s, lo + i, lo + r)
+                else:
+                    i += 1
+            stk[top, 0], stk[top, 1], stk[top, 2] = lo, left, maxd
+            top += 1
+            lo += r
+            n -= r
+
+
+@numba.njit(cache=True, nogil=True)
+def _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end, ties):
     """Bring samples[start:end] to the order sklearn's sorts left: the unique sorted order of
-    feature ``lazy`` (if >= 0), then sklearn's introsort for each pending tied feature in turn."""
+    feature ``lazy`` (if >= 0), then sklearn's introsort for each pending tied feature in turn
+    (``S[g, start:end]`` is the node's samples in feature g's sorted order)."""
     if lazy >= 0:
         for q in range(start, end):
             samples[q] = S[lazy, q]
@@ -186,7 +239,10 @@ def _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end):
         g = pending[k]
         for q in range(start, end):
             fv[q] = XT[g, samples[q]]
-        _sort(fv, samples, start, end - start)
+        ties[start] = 0
+        for q in range(start + 1, end):
+            ties[q] = ties[q - 1] + (XT[g, S[g, q]] == XT[g, S[g, q - 1]])
+        _sort_ties(fv, samples, start, end - start, XT[g], S[g], ties)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -339,6 +395,7 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
     F, n = XT.shape
     S = root_sorted.astype(np.int32)  # per-feature sorted sample order, split stably down the tree
     gv = np.empty(n, dtype=np.float32)  # a feature's values in its sorted order (replayed nodes)
+    ties = np.empty(n, dtype=np.int64)  # scratch of _replay
     inv = np.empty(n + 1, dtype=np.float64)  # 1/k, for the scans' cheap estimates
     inv[0] = 0.0
     for k in range(1, n + 1):
@@ -499,7 +556,7 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                     if not (upper > best_proxy):
                         continue
                     # replay sklearn's sorts since the last unique order, this one last
-                    _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end)
+                    _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end, ties)
                     lazy = -1
                     n_pending = 0
                     vals = fv
@@ -600,7 +657,7 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                             n_uncertain += 1
             if replay_now:
                 # the order the last sorts left
-                _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end)
+                _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end, ties)
                 err_left = 0.0
                 err_right = 0.0
             lazy = -1
