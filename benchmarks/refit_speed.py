@@ -3,15 +3,16 @@
 For 5 targets (CartPole: 4 state dims + reward) and 9 targets (LunarLander: 8 + reward) at
 10k / 50k / 100k rows of random-play data with the faithful model's inputs, times one refit of all
 targets with sklearn sequential, sklearn over 2 threads, and fml's builder (``cart.build_tree``)
-with ``order="free"`` (the default) on 1 and 2 threads, ``"strict"`` and ``"replay"`` on 1 thread
+with ``order="strict"`` (the default) on 1 and 2 threads, ``"free"`` and ``"replay"`` on 1 thread
 (fresh sorted inputs each time). Agreement with sklearn: trees with identical structure,
-thresholds, counts and values (``free``/``strict``), trees identical in every field including
-impurity (``replay``), and the share of identical predictions on perturbed rows (``free``).
+thresholds, counts and values (``strict``/``free``), trees identical in every field including
+impurity (``replay``), and the share of identical predictions on perturbed rows (``free``; the
+others are identical by construction).
 Estimates the total refit time of a faithful 100,000-step CartPole run (a refit every 100 steps
 plus one per episode end, ~1,250 refits, cost taken as linear in rows up to 100k).
 ``--real-steps N`` adds the rows of an N-step DFM CartPole run (refit=growing, seed 0): real
 trees cost more than random-play ones (see the README).
-Last line: ``refit_speedup_100k=<sklearn sequential / free 1 thread, 5 targets, 100k rows>``.
+Last line: ``refit_speedup_100k=<sklearn sequential / strict 1 thread, 5 targets, 100k rows>``.
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ def sklearn_fit(X, Y, threads):
         return list(pool.map(one, range(Y.shape[1])))
 
 
-def exact_fit(X, Y, threads, order="free"):
+def exact_fit(X, Y, threads, order="strict"):
     inputs = SortedInputs()
     inputs.update(X)
 
@@ -96,9 +97,9 @@ def same(a, b, fields=STRUCTURE) -> bool:
 BUILDERS = [  # name, function, threads, order
     ("sk seq", sklearn_fit, 1, None),
     ("sk 2thr", sklearn_fit, 2, None),
-    ("free 1", exact_fit, 1, "free"),
-    ("free 2", exact_fit, 2, "free"),
     ("strict 1", exact_fit, 1, "strict"),
+    ("strict 2", exact_fit, 2, "strict"),
+    ("free 1", exact_fit, 1, "free"),
     ("replay 1", exact_fit, 1, "replay"),
 ]
 
@@ -110,11 +111,11 @@ def main(argv=None) -> int:
     p.add_argument("--real-steps", type=int, default=0,
                    help="also time the data of a DFM CartPole run of this many steps (its rows)")  # fmt: skip
     args = p.parse_args(argv)
-    for order in ("free", "replay"):  # compile (cached after the first run)
+    for order in ("strict", "replay"):  # compile (cached after the first run)
         exact_fit(*random_play("CartPole-v1", 500), 1, order)
     head = "".join(f"{b[0]:>10}" for b in BUILDERS)
     print(f"{'task':<16}{'targets':>8}{'rows':>8}{head}{'speedup':>9}"
-          f"{'same free':>10}{'strict':>7}{'replay':>7}{'pred':>8}")  # fmt: skip
+          f"{'strict':>8}{'free':>7}{'replay':>7}{'free pred':>10}")  # fmt: skip
     per_size = {}
     datasets = [(task, lambda t=task: random_play(t, max(args.sizes)), args.sizes)
                 for task in args.tasks]  # fmt: skip
@@ -143,21 +144,23 @@ def main(argv=None) -> int:
             )
             pred = np.mean([np.mean(a.predict(rows) == b.predict(rows))
                             for a, b in zip(fits["free 1"], ref, strict=True)])  # fmt: skip
-            speed = times["sk seq"] / times["free 1"]
+            speed = times["sk seq"] / times["strict 1"]
             if task == "CartPole-v1":
                 per_size[n] = times
             cells = "".join(f"{times[b[0]]:>10.2f}" for b in BUILDERS)
-            print(f"{task:<16}{k:>8}{n:>8}{cells}{speed:>8.2f}x{free:>6}/{k:<3}{strict:>4}/{k:<2}"
-                  f"{replay:>4}/{k:<2}{pred:>8.4f}", flush=True)  # fmt: skip
+            print(f"{task:<16}{k:>8}{n:>8}{cells}{speed:>8.2f}x{strict:>5}/{k:<2}{free:>4}/{k:<2}"
+                  f"{replay:>4}/{k:<2}{pred:>10.4f}", flush=True)  # fmt: skip
     if 100_000 in per_size:
         # refits at 100, 200, ..., 100k rows plus ~250 at episode ends: ~1,250 refits whose cost
         # grows about linearly with rows: total ~ 1,250 x cost(100k) / 2
-        for name in ("sk seq", "free 1", "free 2", "replay 1"):
+        for name in ("sk seq", "strict 1", "strict 2", "replay 1"):
             est = 1250 * per_size[100_000][name] / 2 / 60
             print(
                 f"estimated refit time of a faithful 100k-step CartPole run, {name}: {est:.0f} min"
             )
-        print(f"refit_speedup_100k={per_size[100_000]['sk seq'] / per_size[100_000]['free 1']:.2f}")
+        print(
+            f"refit_speedup_100k={per_size[100_000]['sk seq'] / per_size[100_000]['strict 1']:.2f}"
+        )
     return 0
 
 

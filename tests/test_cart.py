@@ -105,6 +105,7 @@ def test_identical_to_sklearn_on_a_real_run(task):
     for j, est in enumerate(model.estimators):
         ref = DecisionTreeRegressor(random_state=int(model._seeds[j])).fit(X, Y[:, j])
         assert identical(est, ref, "close"), (task, j)
+        assert est.fml_uncertain_ == 0  # strict: no test was left to our rounding
         replayed = build_tree(model._sorted, Y[:, j], int(model._seeds[j]), order="replay")
         assert identical(replayed, ref), (task, j)
 

@@ -820,12 +820,12 @@ class SortedInputs:
         self.order = order
 
 
-ORDERS = ("free", "strict", "replay")
+ORDERS = ("strict", "free", "replay")
 """How :func:`build_tree` treats sklearn's sample order (see there)."""
 
 
 def build_tree(
-    inputs: SortedInputs, y: np.ndarray, random_state: int, *, order: str = "free"
+    inputs: SortedInputs, y: np.ndarray, random_state: int, *, order: str = "strict"
 ) -> DecisionTreeRegressor:
     """A fitted ``DecisionTreeRegressor(random_state=random_state)`` grown by the exact builder.
 
@@ -837,17 +837,18 @@ def build_tree(
     round) is reproduced:
 
     - ``"replay"``: everywhere. Every node field equals sklearn's, bit for bit.
-    - ``"strict"``: only in nodes whose sums of targets can round (:func:`_exactness`); the rest
-      grow *order-free*, where no order can change a sum, a proxy, a split or a value. Structure,
-      thresholds, sample counts and values (so every prediction) equal sklearn's bit for bit;
-      ``impurity`` may differ in the last bits (it is not used by ``predict``). A tree in which
-      that rounding could flip a leaf or improvement test is regrown with ``"replay"``.
-    - ``"free"`` (default): as ``"strict"``, but such a test is decided by our own rounding and
-      counted. Where it happens (a node of near-identical targets whose impurity is rounding
-      noise around 2.2e-16, the limit below which sklearn stops), sklearn's split-or-stop is
-      itself decided by its summation order; the predictions it can change differ by about the
-      spread of those targets.
-
+    - ``"strict"`` (default): only in nodes whose sums of targets can round (:func:`_exactness`);
+      the rest grow *order-free*, where no order can change a sum, a proxy, a split or a value.
+      Structure, thresholds, sample counts and values (so every prediction) equal sklearn's bit
+      for bit; ``impurity`` may differ in the last bits (it is not used by ``predict``). Where
+      that rounding could flip a leaf or improvement test (a node of near-identical targets whose
+      impurity is rounding noise around 2.2e-16, the limit below which sklearn stops) and
+      sklearn's order is not known there, the tree is regrown with ``"replay"``.
+    - ``"free"``: as ``"strict"``, but such a test is decided by our own rounding and counted.
+      Faster, not faithful: one flipped test changes how many random feature draws sklearn makes,
+      so the rest of the tree (in depth-first order) breaks feature ties differently and differs
+      as sklearn's own trees do between seeds (seen: a third of held-out predictions, by up to
+      0.5% of the target's spread, in one tree of a real run).
     Attributes set on the estimator: ``fml_replayed_`` (nodes grown replayed) and
     ``fml_uncertain_`` (tests decided by our rounding; 0 unless ``order="free"``).
     """
