@@ -88,9 +88,11 @@ def test_order_free_growth_where_sums_are_exact_and_replay_where_they_round():
     assert b.fml_replayed_ > b.tree_.node_count // 2
     assert identical(b, DecisionTreeRegressor(random_state=1).fit(X, rounding), "close")
     mixed = np.where(rng.random(n) < 0.5, 0.0, 30 * rng.normal(size=n))  # like a reward
-    c = build_tree(inputs, mixed, 1)
+    c = build_tree(inputs, mixed, 1, order="free")
     assert 0 < c.fml_replayed_ < c.tree_.node_count  # replayed near the root, free below
-    assert identical(c, DecisionTreeRegressor(random_state=1).fit(X, mixed), "close")
+    strict = build_tree(inputs, mixed, 1)  # regrown replayed if a test fell within rounding
+    assert strict.fml_uncertain_ == 0
+    assert identical(strict, DecisionTreeRegressor(random_state=1).fit(X, mixed), "close")
     with pytest.raises(ValueError, match="order"):
         build_tree(inputs, mixed, 1, order="fast")
 
