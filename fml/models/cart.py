@@ -115,6 +115,27 @@ def _heapsort(v, s, lo, n):
         end -= 1
 
 
+@numba.njit(cache=True, inline="always")
+def _partition3(v, s, lo, n):
+    """sklearn's three-way partition of v[lo:lo+n] around its median of three (carrying ``s``):
+    returns (left, r) with v < pivot in [0, left), == pivot in [left, r), > pivot in [r, n)."""
+    pivot = _median3(v, lo, n)
+    i = 0
+    left = 0
+    r = n
+    while i < r:
+        if v[lo + i] < pivot:
+            _swap(v, s, lo + i, lo + left)
+            i += 1
+            left += 1
+        elif v[lo + i] > pivot:
+            r -= 1
+            _swap(v, s, lo + i, lo + r)
+        else:
+            i += 1
+    return left, r
+
+
 @numba.njit(cache=True)
 def _introsort(v, s, lo, n, maxd):
     while n > 15:
@@ -122,20 +143,7 @@ def _introsort(v, s, lo, n, maxd):
             _heapsort(v, s, lo, n)
             return
         maxd -= 1
-        pivot = _median3(v, lo, n)
-        i = 0
-        left = 0
-        r = n
-        while i < r:
-            if v[lo + i] < pivot:
-                _swap(v, s, lo + i, lo + left)
-                i += 1
-                left += 1
-            elif v[lo + i] > pivot:
-                r -= 1
-                _swap(v, s, lo + i, lo + r)
-            else:
-                i += 1
+        left, r = _partition3(v, s, lo, n)
         _introsort(v, s, lo, left, maxd)
         lo += r
         n -= r
@@ -207,20 +215,7 @@ def _sort_ties(v, s, lo0, n0, x, sorted_s, ties):
                 _heapsort(v, s, lo, n)
                 break
             maxd -= 1
-            pivot = _median3(v, lo, n)
-            i = 0
-            left = 0
-            r = n
-            while i < r:
-                if v[lo + i] < pivot:
-                    _swap(v, s, lo + i, lo + left)
-                    i += 1
-                    left += 1
-                elif v[lo + i] > pivot:
-                    r -= 1
-                    _swap(v, s, lo + i, lo + r)
-                else:
-                    i += 1
+            left, r = _partition3(v, s, lo, n)
             stk[top, 0], stk[top, 1], stk[top, 2] = lo, left, maxd
             top += 1
             lo += r
