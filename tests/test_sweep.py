@@ -152,3 +152,17 @@ def test_incompatible_pairs_are_skipped_and_listed(tmp_path):
     cfg = load_sweep({"tasks": ["CartPole-v1", "Pendulum-v1"], "agents": {"naf": {}},
                       "seeds": [0], "steps": 10})  # fmt: skip
     assert [r.task for r in cfg.runs] == ["Pendulum-v1"] and cfg.skipped
+
+
+def test_store_command_prints_table2_with_wall_times(tmp_path, capsys):
+    from fml.cli import main
+
+    spec = {"tasks": ["CartPole-v1"], "agents": {"random": {}}, "seeds": [0, 1], "steps": 200,
+            "store": str(tmp_path / "store")}  # fmt: skip
+    assert sweep(spec, n_jobs=1, progress=False).ok
+    assert main(["store", str(tmp_path / "store"), "--table2"]) == 0
+    out = capsys.readouterr().out
+    row = next(line for line in out.splitlines() if line.startswith("| CartPole-v1 | random |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[2] == "2"  # two runs pooled
+    assert float(cells[-1]) > 0  # mean wall seconds
