@@ -90,7 +90,7 @@ def test_order_free_growth_where_sums_are_exact_and_replay_where_they_round():
     mixed = np.where(rng.random(n) < 0.5, 0.0, 30 * rng.normal(size=n))  # like a reward
     c = build_tree(inputs, mixed, 1, order="free")
     assert 0 < c.fml_replayed_ < c.tree_.node_count  # replayed near the root, free below
-    strict = build_tree(inputs, mixed, 1)  # regrown replayed if a test fell within rounding
+    strict = build_tree(inputs, mixed, 1)  # sklearn's order recovered where rounding decides
     assert strict.fml_uncertain_ == 0
     assert identical(strict, DecisionTreeRegressor(random_state=1).fit(X, mixed), "close")
     with pytest.raises(ValueError, match="order"):
@@ -153,3 +153,43 @@ def test_the_tie_pruned_introsort_equals_sklearns_introsort():
         _sort_ties(v2, s2, 0, n, x, sorted_s, ties)
         np.testing.assert_array_equal(s1, s2)
         np.testing.assert_array_equal(v1, v2)
+
+
+def near_ties(rng, n, X):
+    """Targets whose nodes' impurities are rounding noise around sklearn's 2.2e-16 stop limit:
+    float32 values a few ulps apart (their squares have 48 bits, so squared sums round)."""
+    ulps = rng.integers(0, 4, n).astype(np.float32)
+    base = (np.float32(0.1) + np.float32(7.45e-9) * ulps).astype(np.float64)
+    other = np.float32(0.3) + np.float32(3e-8) * rng.integers(0, 3, n).astype(np.float32)
+    noise = rng.normal(size=n).astype(np.float32).astype(np.float64)
+    return (base, np.where(X[:, 2] > 1, base, other.astype(np.float64)),
+            np.where(rng.random(n) < 0.3, base, noise))  # fmt: skip
+
+
+def test_strict_recovers_sklearns_order_where_rounding_decides_a_stop():
+    # Inputs with many ties (so nodes' sorts depend on the order they start from) and targets
+    # whose stop tests sit within rounding: free decides some differently (and its trees then
+    # differ), strict recovers sklearn's order and grows sklearn's trees.
+    recovered = free_differs = trees = 0
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        n = int(rng.integers(200, 3000))
+        X = rng.normal(size=(n, 5)).astype(np.float32)
+        X[:, 0] = rng.integers(0, 2, n)
+        X[:, 1] = np.round(X[:, 1], 1)
+        X[:, 2] = rng.integers(0, 4, n)
+        if seed % 2:
+            X[:, 3] = np.round(X[:, 3], 2)
+        inputs = SortedInputs()
+        inputs.update(X)
+        for y in near_ties(rng, n, X):
+            for rs in (0, 7):
+                ref = DecisionTreeRegressor(random_state=rs).fit(X, y)
+                a = build_tree(inputs, y, rs)
+                assert identical(a, ref, "close"), (seed, rs)
+                assert a.fml_uncertain_ == 0
+                recovered += a.fml_recovered_
+                free = build_tree(inputs, y, rs, order="free")
+                free_differs += not identical(free, ref, "close")
+                trees += 1
+    assert recovered > 100 and free_differs > trees // 10, (recovered, free_differs, trees)

@@ -341,7 +341,8 @@ def _scan_order_free(x, y, iv, start, end, sum_total, w_node, best_proxy, inv):
     ``x[iv[q]]`` and ``y[iv[q]]`` are the feature's value and the target at sorted position
     ``q``. sklearn updates its left sums forward, or backward from the node total after
     a long jump; with exact sums both give the same value, so one forward pass does. Returns the
-    best proxy and its position (``end`` when no position beats ``best_proxy``).
+    best proxy and its position (``end`` when no position beats ``best_proxy``), and whether two
+    samples share a value (then sklearn's sort of the feature depends on the order it starts from).
 
     sklearn's proxy is computed (two divisions) only where a cheap estimate with reciprocals
     ``inv[k] = 1/k`` (off by a few ulps) says it could beat the best so far.
@@ -349,11 +350,13 @@ def _scan_order_free(x, y, iv, start, end, sum_total, w_node, best_proxy, inv):
     cut = best_proxy - 1e-12 * abs(best_proxy)
     best_pos = end
     sum_left = 0.0
+    tied = False
     v = x[iv[start]]
     for q in range(start, end - 1):
         sum_left += 1.0 * y[iv[q]]
         v_next = x[iv[q + 1]]
         above = v_next > v + FEATURE_THRESHOLD
+        tied |= v_next == v
         v = v_next
         if above:
             k = q + 1 - start
@@ -367,13 +370,176 @@ def _scan_order_free(x, y, iv, start, end, sum_total, w_node, best_proxy, inv):
                     best_proxy = proxy
                     best_pos = q + 1
                     cut = best_proxy - 1e-12 * abs(best_proxy)
-    return best_proxy, best_pos
+    return best_proxy, best_pos, tied
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _partition_final(XT, samples, f, threshold, start, end):
+    """sklearn's partition_samples_final: samples[start:end] split in place (unstably) at
+    ``threshold`` of feature ``f``."""
+    ps = start
+    pe = end
+    while ps < pe:
+        if np.float64(XT[f, samples[ps]]) <= threshold:
+            ps += 1
+        else:
+            pe -= 1
+            samples[ps], samples[pe] = samples[pe], samples[ps]
+
+
+@numba.njit(cache=True, nogil=True)
+def _invalidate(x, side, npar, nside, nE, nPL, nPR):
+    """The samples[] region below node ``x``'s child on ``side`` (1 left) was rewritten: no
+    ancestor's claim on that branch holds any more."""
+    while x >= 0:
+        if side:
+            nPL[x] = False
+        else:
+            nPR[x] = False
+        nE[x] = False
+        side = nside[x]
+        x = npar[x]
+
+
+@numba.njit(cache=True, nogil=True)
+def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, npar, nside, nE,
+             nPL, nPR, nanch, nmode, nseq, ntie, nlen, feat, thr, cimp, cexl, cexr, root_sorted,
+             stamp, RS, ties):  # fmt: skip
+    """Bring sklearn's sample order for the children of node ``x`` into ``samples``, and their
+    impurities as sklearn computed them into ``cimp[x]`` (``cexl``/``cexr``: where exact).
+
+    What ``samples[start:end]`` of a node holds: its own entry order (``nE``, or its parent's
+    ``nPL``/``nPR`` for its side), or its children's, after its partition (``nPL``/``nPR``).
+    The children's order comes from replaying the node's sorts (``nseq``: the features sklearn
+    sorted there, in its order) and partition. A node whose sorts include a feature without
+    ties (``nanch``) needs no entry order: from that feature on, whose sorted order is unique,
+    the starting order does not matter. Otherwise its entry order is recovered first, from its
+    parent (up to the root, whose entry order is 0..n-1). ``need_entry``: ``x``'s own entry order
+    is needed too (for the squared sum behind its right child's impurity).
+    Large nodes' sorted orders (``RS``) are read off the root's (``root_sorted``) and split down
+    the chain, and their sorts are tie-pruned (:func:`_sort_ties`); small nodes sort outright.
+    """
+    F, n = root_sorted.shape
+    k = 0
+    have_entry = False
+    while True:
+        path[k] = x
+        k += 1
+        p = npar[x]
+        if nE[x] or (p >= 0 and (nPL[p] if nside[x] else nPR[p])):
+            have_entry = True
+            break
+        if nanch[x] and not (k == 1 and need_entry):
+            break
+        if p < 0:  # the root, its order lost: 0..n-1 (every claim inside is replayed below)
+            for q in range(n):
+                samples[q] = q
+            have_entry = True
+            break
+        x = p
+    top = path[k - 1]
+    s0 = nstart[top]
+    e0 = s0 + nsamp[top]
+    if not have_entry:  # its samples, in some order (feature feat[top] was split all the way)
+        for q in range(s0, e0):
+            samples[q] = S[feat[top], q]
+    presorted = 64 * nsamp[top] >= n
+    if presorted:  # the top node's samples in every feature's sorted order
+        stamp[0] += 1
+        token = stamp[0]
+        for q in range(s0, e0):
+            stamp[1 + samples[q]] = token
+        for g in range(F):
+            w = s0
+            for i in range(n):
+                s_ = root_sorted[g, i]
+                if stamp[1 + s_] == token:
+                    RS[g, w] = s_
+                    w += 1
+                    if w == e0:
+                        break
+    for step in range(k - 1, -1, -1):
+        x = path[step]
+        s0 = nstart[x]
+        e0 = s0 + nsamp[x]
+        m = e0 - s0
+        pos = nsplit[x]
+        entry = have_entry or step < k - 1  # below the top, the parent's partition was replayed
+        sum_total = 0.0
+        sq_total = 0.0
+        for q in range(s0, e0):
+            yi = y[samples[q]]
+            sum_total += 1.0 * yi
+            sq_total += (1.0 * yi) * yi
+        j0 = 0
+        if nanch[x]:
+            for j in range(nlen[x]):
+                if not ntie[x, j]:
+                    j0 = j
+        for j in range(j0, nlen[x]):
+            g = nseq[x, j]
+            xg = XT[g]
+            if not presorted:
+                for q in range(s0, e0):
+                    fv[q] = xg[samples[q]]
+                _sort(fv, samples, s0, m)
+            elif not ntie[x, j]:  # no ties: the order is the sorted one
+                for q in range(s0, e0):
+                    samples[q] = RS[g, q]
+            else:
+                ties[s0] = 0
+                for q in range(s0 + 1, e0):
+                    ties[q] = ties[q - 1] + (xg[RS[g, q]] == xg[RS[g, q - 1]])
+                for q in range(s0, e0):
+                    fv[q] = xg[samples[q]]
+                _sort_ties(fv, samples, s0, m, xg, RS[g], ties)
+        _partition_final(XT, samples, feat[x], thr[x], s0, e0)
+        sum_left = 0.0
+        sq_left = 0.0
+        for q in range(s0, pos):
+            yi = y[samples[q]]
+            sum_left += 1.0 * yi
+            sq_left += 1.0 * yi * yi
+        w_left = float(pos - s0)
+        w_right = float(e0 - pos)
+        sum_right = sum_total - sum_left
+        sq_right = sq_total - sq_left
+        cimp[x, 0] = sq_left / w_left - (sum_left / w_left) ** 2
+        cimp[x, 1] = sq_right / w_right - (sum_right / w_right) ** 2
+        cexl[x] = nmode[x] != 0  # (sums exact, so no summation order or direction matters)
+        cexr[x] = cexl[x] and entry
+        nPL[x] = True
+        nPR[x] = True
+        nE[x] = False
+        if presorted and step > 0:  # keep the next node's part of each sorted order, stably
+            c0 = nstart[path[step - 1]]
+            c1 = c0 + nsamp[path[step - 1]]
+            stamp[0] += 1
+            token = stamp[0]
+            for q in range(c0, c1):
+                stamp[1 + samples[q]] = token
+            for g in range(F):
+                if c0 == s0:
+                    w = s0
+                    for q in range(s0, e0):
+                        s_ = RS[g, q]
+                        if stamp[1 + s_] == token:
+                            RS[g, w] = s_
+                            w += 1
+                else:
+                    w = e0 - 1
+                    for q in range(e0 - 1, s0 - 1, -1):
+                        s_ = RS[g, q]
+                        if stamp[1 + s_] == token:
+                            RS[g, w] = s_
+                            w -= 1
+    _invalidate(npar[top], nside[top], npar, nside, nE, nPL, nPR)
 
 
 @numba.njit(cache=True, nogil=True)
 def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, val, mgl):
     """Grow one tree; fills the node arrays, returns (node_count, max_depth, n_uncertain,
-    n_replayed): ``n_replayed`` nodes replayed sklearn's sample order.
+    n_replayed, n_recovered): ``n_replayed`` nodes replayed sklearn's sample order.
 
     A node is grown *replayed* (sklearn's sample order reproduced, ties included, so every sum
     is taken in sklearn's order) or *order-free*: where every sum of its targets is exact in any
@@ -381,11 +547,14 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
     is replayed. Order-freedom passes to every descendant (their sums are sub-sums), and a
     replayed node's parent is replayed, so replayed nodes always know sklearn's order.
     Squared sums may still round in order-free nodes: impurities may then differ from sklearn's
-    in the last bits, and ``n_uncertain`` counts the leaf or improvement tests that fell within
-    that rounding (decided with our value; sklearn's summation order could decide either way).
+    in the last bits. Where a leaf or improvement test falls within that rounding (sklearn's
+    summation order could decide either way), sklearn's order at the node is recovered
+    (:func:`_recover`; counted in ``n_recovered``) and the node replayed; mode 2 instead decides
+    it with our value and counts it in ``n_uncertain``.
 
-    ``mode``: 0 replays every node; 1 grows order-free wherever sums are exact. Node modes: 0
-    replayed, 1 order-free, 2 order-free with exact squared sums (nothing can differ below).
+    ``mode``: 0 replays every node; 1 grows order-free wherever sums are exact; 2 as 1 without
+    recovery (a diagnostic). Node modes: 0 replayed, 1 order-free, 2 order-free with exact
+    squared sums (nothing can differ below).
     """
     F, n = XT.shape
     S = root_sorted.astype(np.int32)  # per-feature sorted sample order, split stably down the tree
@@ -415,6 +584,30 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
     skip = np.zeros(F, dtype=np.bool_)
     state = np.empty(1, dtype=np.uint32)
     state[0] = np.uint32(seed)
+    # per node, to recover sklearn's order where a test needs it (_recover): region, split
+    # position, parent and side, what samples[] holds there (nE, nPL, nPR), the features sorted
+    # there and their ties (nseq, ntie, nlen; nanch: one without ties), children's impurities
+    cap = left.shape[0]
+    nstart = np.empty(cap, dtype=np.int64)
+    nsplit = np.empty(cap, dtype=np.int64)
+    npar = np.empty(cap, dtype=np.int64)
+    nside = np.empty(cap, dtype=np.bool_)
+    nmode = np.empty(cap, dtype=np.int8)
+    nE = np.empty(cap, dtype=np.bool_)
+    nPL = np.empty(cap, dtype=np.bool_)
+    nPR = np.empty(cap, dtype=np.bool_)
+    nanch = np.empty(cap, dtype=np.bool_)
+    nseq = np.empty((cap, F), dtype=np.int16)
+    ntie = np.empty((cap, F), dtype=np.bool_)
+    nlen = np.zeros(cap, dtype=np.int64)
+    cimp = np.empty((cap, 2), dtype=np.float64)
+    cexl = np.empty(cap, dtype=np.bool_)
+    cexr = np.empty(cap, dtype=np.bool_)
+    path = np.empty(n + 1, dtype=np.int64)
+    stamp = np.zeros(n + 1, dtype=np.int64)  # _recover's marks: stamp[0] the last token used
+    RS = np.empty((F, n), dtype=np.int32)  # _recover's sorted orders (allocated untouched)
+    free = mode == 2
+    n_recovered = 0
     # stack of (start, end, depth, parent, is_left, n_constant, f_ord, parent's node mode),
     # impurity and its error bound
     st_i = np.empty((n + 1, 8), dtype=np.int64)
@@ -448,7 +641,11 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
         imp_err = st_e[top]
         n_node = end - start
         # this node's mode: 0 replayed, 1 order-free (squared sums may round), 2 exact throughout
-        entry_exact = parent_mode <= 0  # samples[start:end] holds sklearn's order
+        # samples[start:end] holds sklearn's order: the root's, or the parent's partition done
+        entry_exact = parent < 0 or (nPL[parent] if is_left else nPR[parent])
+        if parent >= 0 and (cexl[parent] if is_left else cexr[parent]):  # recovered (_recover)
+            impurity = cimp[parent, 0 if is_left else 1]
+            imp_err = 0.0
         if mode == 0:
             node_mode = 0
         elif parent_mode == 2:
@@ -494,6 +691,7 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
         improvement = -np.inf
         n_total = n_known
         replay_now = node_mode == 0
+        rewritten = False
         if not is_leaf:
             lazy = -1  # feature whose sorted order samples[start:end] should hold, if any
             n_pending = 0  # tied features sorted since then (replayed in order when needed)
@@ -502,6 +700,7 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                 for q in range(start, end):
                     abs_total += abs(y[samples[q]])
             best_proxy = -np.inf
+            n_rec = 0  # the sorts recorded (order-free nodes)
             f_i = F
             n_visited = 0
             n_found = 0
@@ -519,21 +718,37 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                 Xf = XT[f]
                 iv = S[f]  # the sorted order: Xf[iv[q]], y[iv[q]] at position q
                 tied = False
-                if has_ties[f] and (node_mode == 0 or (entry_exact and node_mode == 1)):
-                    for q in range(start + 1, end):
-                        if Xf[iv[q]] == Xf[iv[q - 1]]:
-                            tied = True
-                            break
-                if tied:
-                    # sklearn's sort of tied values depends on the order it starts from: defer
-                    # the replay until the exact order is needed (below, or after the loop)
-                    if Xf[iv[end - 1]] != Xf[iv[start]]:  # an all-equal sort changes nothing
-                        pending[n_pending] = f
-                        n_pending += 1
-                else:  # distinct values: the sorted order is unique (kept lazily)
-                    lazy = f
-                    n_pending = 0
+                if node_mode == 0:
+                    if has_ties[f]:
+                        for q in range(start + 1, end):
+                            if Xf[iv[q]] == Xf[iv[q - 1]]:
+                                tied = True
+                                break
+                    if tied:
+                        # sklearn's sort of tied values depends on the order it starts from:
+                        # defer the replay until the exact order is needed (below, or after the
+                        # loop); an all-equal sort changes nothing
+                        if Xf[iv[end - 1]] != Xf[iv[start]]:
+                            pending[n_pending] = f
+                            n_pending += 1
+                    else:  # distinct values: the sorted order is unique (kept lazily)
+                        lazy = f
+                        n_pending = 0
+                    if Xf[iv[end - 1]] != Xf[iv[start]]:  # record the sort, for _recover
+                        nseq[node_count, n_rec] = f
+                        ntie[node_count, n_rec] = tied
+                        n_rec += 1
                 if Xf[iv[end - 1]] <= Xf[iv[start]] + FEATURE_THRESHOLD:
+                    if node_mode == 1 and Xf[iv[end - 1]] != Xf[iv[start]]:
+                        # sklearn sorted it (no effect when all values are equal): record it
+                        if has_ties[f]:
+                            for q in range(start + 1, end):
+                                if Xf[iv[q]] == Xf[iv[q - 1]]:
+                                    tied = True
+                                    break
+                        nseq[node_count, n_rec] = f
+                        ntie[node_count, n_rec] = tied
+                        n_rec += 1
                     features[f_j], features[n_total] = features[n_total], features[f_j]
                     n_found += 1
                     n_total += 1
@@ -557,8 +772,12 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                     vals = fv
                     iv = samples
                 if node_mode != 0:
-                    proxy, p = _scan_order_free(Xf, y, iv, start, end, sum_total, w_node,
-                                                best_proxy, inv)  # fmt: skip
+                    proxy, p, tied = _scan_order_free(Xf, y, iv, start, end, sum_total, w_node,
+                                                      best_proxy, inv)  # fmt: skip
+                    if node_mode == 1:  # record the sort, for _recover
+                        nseq[node_count, n_rec] = f
+                        ntie[node_count, n_rec] = tied
+                        n_rec += 1
                     if p < end:
                         best_proxy = proxy
                         best_pos = p
@@ -597,6 +816,19 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                         best_f = f
                         best_thr = np.float64(vals[p_prev]) / 2.0 + np.float64(vals[p]) / 2.0
                         best_mgl = (p - start) > (end - p)
+            nlen[node_count] = n_rec
+            if node_mode == 1:
+                # what sklearn's sorts left here: a unique order (the last feature without
+                # ties), then the tied features sorted since (replayed where needed)
+                lazy = -1
+                n_pending = 0
+                for j in range(n_rec):
+                    if ntie[node_count, j]:
+                        pending[n_pending] = nseq[node_count, j]
+                        n_pending += 1
+                    else:
+                        lazy = nseq[node_count, j]
+                        n_pending = 0
             replay_now = node_mode == 0
             if best_pos < end and node_mode != 0:
                 # sums are exact in any order: take the children's from the best feature's order
@@ -648,11 +880,26 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                     if unsure:
                         if entry_exact and imp_err == 0.0:
                             replay_now = True
-                        else:
+                        elif free:
                             n_uncertain += 1
+                        else:
+                            # recover sklearn's order here (and its impurity), then replay
+                            _recover(XT, y, S, samples, fv, parent, not is_left, path, nstart,
+                                     nsamp, nsplit, npar, nside, nE, nPL, nPR, nanch, nmode,
+                                     nseq, ntie, nlen, feat, thr, cimp, cexl, cexr, root_sorted,
+                                     stamp, RS, ties)  # fmt: skip
+                            impurity = cimp[parent, 0 if is_left else 1]
+                            sq_total = 0.0  # criterion.init's, in sklearn's order
+                            for q in range(start, end):
+                                yi = y[samples[q]]
+                                sq_total += (1.0 * yi) * yi
+                            entry_exact = True
+                            n_recovered += 1
+                            replay_now = True
             if replay_now:
                 # the order the last sorts left
                 _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end, ties)
+                rewritten = True
                 err_left = 0.0
                 err_right = 0.0
             lazy = -1
@@ -708,6 +955,26 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                 right[parent] = node
         imp[node] = impurity
         nsamp[node] = n_node
+        nstart[node] = start
+        npar[node] = parent
+        nside[node] = is_left == 1
+        nsplit[node] = best_pos
+        nmode[node] = node_mode
+        cexl[node] = False
+        cexr[node] = False
+        nanch[node] = False
+        for j in range(nlen[node]):
+            nanch[node] |= not ntie[node, j]
+        if rewritten:  # samples[start:end] now holds the children's orders
+            nE[node] = False
+            nPL[node] = True
+            nPR[node] = True
+            if mode != 0 and parent >= 0:
+                _invalidate(parent, is_left == 1, npar, nside, nE, nPL, nPR)
+        else:
+            nE[node] = entry_exact
+            nPL[node] = False
+            nPR[node] = False
         val[node] = sum_total / w_node
         if depth > max_depth:
             max_depth = depth
@@ -773,7 +1040,7 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
         st_f[top] = imp_left
         st_e[top] = err_left
         top += 1
-    return node_count, max_depth, n_uncertain, n_replayed
+    return node_count, max_depth, n_uncertain, n_replayed, n_recovered
 
 
 class SortedInputs:
@@ -837,15 +1104,18 @@ def build_tree(
       Structure, thresholds, sample counts and values (so every prediction) equal sklearn's bit
       for bit; ``impurity`` may differ in the last bits (it is not used by ``predict``). Where
       that rounding could flip a leaf or improvement test (a node of near-identical targets whose
-      impurity is rounding noise around 2.2e-16, the limit below which sklearn stops) and
-      sklearn's order is not known there, the tree is regrown with ``"replay"``.
-    - ``"free"``: as ``"strict"``, but such a test is decided by our own rounding and counted.
-      Faster, not faithful: one flipped test changes how many random feature draws sklearn makes,
-      so the rest of the tree (in depth-first order) breaks feature ties differently and differs
-      as sklearn's own trees do between seeds (seen: a third of held-out predictions, by up to
-      0.5% of the target's spread, in one tree of a real run).
-    Attributes set on the estimator: ``fml_replayed_`` (nodes grown replayed) and
-    ``fml_uncertain_`` (tests decided by our rounding; 0 unless ``order="free"``).
+      impurity is rounding noise around 2.2e-16, the limit below which sklearn stops), sklearn's
+      order there is recovered (:func:`_recover` replays the sorts and partitions of the nodes
+      above it, usually one or two) and the test is decided on sklearn's own squared sums.
+    - ``"free"`` (a diagnostic, not faithful): such a test is decided by our own rounding and
+      counted. One flipped test changes how many random feature draws sklearn makes, so the rest
+      of the tree (in depth-first order) breaks feature ties differently and differs as sklearn's
+      own trees do between seeds (seen: a third of held-out predictions, by up to 0.5% of the
+      target's spread, in one tree of a real run). The tests use it to show that their data
+      reaches such tests; it is no faster than ``"strict"``.
+    Attributes set on the estimator: ``fml_replayed_`` (nodes grown replayed),
+    ``fml_recovered_`` (tests for which sklearn's order was recovered) and ``fml_uncertain_``
+    (tests decided by our rounding; 0 unless ``order="free"``).
     """
     if order not in ORDERS:
         raise ValueError(f"order must be one of {ORDERS}, got {order!r}")
@@ -864,12 +1134,10 @@ def build_tree(
     nsamp = np.empty(cap, np.int64)
     val = np.empty(cap, np.float64)
     mgl = np.empty(cap, np.uint8)
-    mode = 0 if order == "replay" else 1
-    count, depth, uncertain, replayed = _build(inputs.XT, y, inputs.order, seed, mode, left, right,
-                                               feat, thr, imp, nsamp, val, mgl)  # fmt: skip
-    if uncertain and order == "strict":
-        count, depth, uncertain, replayed = _build(inputs.XT, y, inputs.order, seed, 0, left,
-                                                   right, feat, thr, imp, nsamp, val, mgl)  # fmt: skip
+    mode = {"replay": 0, "strict": 1, "free": 2}[order]
+    count, depth, uncertain, replayed, recovered = _build(
+        inputs.XT, y, inputs.order, seed, mode, left, right, feat, thr, imp, nsamp, val, mgl
+    )
     nodes = np.zeros(count, dtype=NODE_DTYPE)
     nodes["left_child"] = left[:count]
     nodes["right_child"] = right[:count]
@@ -889,4 +1157,5 @@ def build_tree(
     est.max_features_ = F
     est.fml_replayed_ = int(replayed)
     est.fml_uncertain_ = int(uncertain)
+    est.fml_recovered_ = int(recovered)
     return est

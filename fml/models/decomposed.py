@@ -52,14 +52,12 @@ class ModelConfig:
     """Keyword arguments for the regressor's constructor (sklearn defaults when empty)."""
     termination: Literal["reward_zero", "learned", "none"] = "reward_zero"
     """How episode ends are modelled: the original's zero reward, a learned classifier, or not."""
-    tree_builder: Literal["exact", "free", "replay", "sklearn"] = "exact"
+    tree_builder: Literal["exact", "replay", "sklearn"] = "exact"
     """How default decision trees are grown: by fml's builder (:mod:`fml.models.cart`), sharing
     sorted inputs between targets and refits, or by scikit-learn itself. ``exact``: sklearn's
     trees (structure, thresholds, values, so predictions) bit for bit; ``replay``: every node
-    field too (impurity included), slower; ``free``: faster, but where rounding decides sklearn's
-    stop rule it may decide otherwise, and the rest of that tree then differs as sklearn's trees do
-    between seeds (``cart.build_tree``'s ``order`` strict/replay/free). Other regressors use their
-    own ``fit``."""
+    field too (impurity included), slower (``cart.build_tree``'s ``order`` strict/replay). Other
+    regressors use their own ``fit``."""
     compiled: bool = True
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
     rollout_threads: int = 1
@@ -162,7 +160,7 @@ class DecomposedForwardModel:
     # -- fitting -------------------------------------------------------------------------------
     @property
     def _order(self) -> str:
-        return {"exact": "strict", "free": "free", "replay": "replay"}[self.config.tree_builder]
+        return {"exact": "strict", "replay": "replay"}[self.config.tree_builder]
 
     @property
     def uses_exact_builder(self) -> bool:
