@@ -57,6 +57,16 @@ def test_inputs_near_float32_rounding_follow_sklearn():
         Q[3 * k + 1, f] = np.nextafter(t, np.inf)
         Q[3 * k + 2, f] = np.nextafter(t, -np.inf)
     np.testing.assert_array_equal(trees.predict(trees.pack([est]), Q)[:, 0], est.predict(Q))
+    # the kernels compare float32 inputs with float32 thresholds (rounded down): the float32
+    # values next to each threshold must still go sklearn's way
+    Q32 = np.repeat(X[:1], len(thr) * 3, axis=0).astype(np.float32)
+    for k, (f, t) in enumerate(zip(feat, thr, strict=True)):
+        t32 = np.float32(t)
+        Q32[3 * k, f] = t32
+        Q32[3 * k + 1, f] = np.nextafter(t32, np.float32(np.inf))
+        Q32[3 * k + 2, f] = np.nextafter(t32, np.float32(-np.inf))
+    Q32 = Q32.astype(np.float64)
+    np.testing.assert_array_equal(trees.predict(trees.pack([est]), Q32)[:, 0], est.predict(Q32))
 
 
 def test_compiled_equals_sklearn_on_a_model_fitted_in_a_real_run():

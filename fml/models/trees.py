@@ -21,6 +21,13 @@ import numpy as np
 from sklearn.ensemble import ExtraTreesRegressor, RandomForestRegressor
 from sklearn.tree import DecisionTreeClassifier, DecisionTreeRegressor
 
+NODE = np.dtype(
+    [("left", np.int32), ("right", np.int32), ("feature", np.int32), ("threshold", np.float32)]
+)
+"""A node as the kernels read it: 16 bytes, one load. Children are global node indices (a leaf
+points at itself); ``threshold`` is the largest float32 not above sklearn's float64 threshold,
+so for a float32 input ``x <= threshold`` here exactly when ``float64(x) <= threshold`` there."""
+
 
 @dataclass(frozen=True)
 class PackedTrees:
@@ -39,6 +46,7 @@ class PackedTrees:
     tree_start: np.ndarray  # (n_trees + 1,) int64
     depth: np.ndarray  # (n_trees,) int64
     target_start: np.ndarray  # (n_targets + 1,) int64
+    nodes: np.ndarray  # (n_nodes,) NODE records: what the kernels walk
 
     @property
     def n_targets(self) -> int:
@@ -81,7 +89,7 @@ def _leaf_values(tree) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _fill(left, right, feat, thr, children, feature, threshold):
+def _fill(left, right, feat, thr, children, feature, threshold, nodes, offset):
     """One tree's nodes into the packed arrays; a leaf points at itself (feature 0)."""
     for i in range(left.shape[0]):
         if left[i] == -1:
@@ -93,6 +101,13 @@ def _fill(left, right, feat, thr, children, feature, threshold):
             children[i, 1] = right[i]
             feature[i] = feat[i]
         threshold[i] = thr[i]
+        nodes[i].left = offset + children[i, 0]
+        nodes[i].right = offset + children[i, 1]
+        nodes[i].feature = feature[i]
+        t = np.float32(thr[i])
+        if np.float64(t) > thr[i]:  # rounded up: step down to the float32 below
+            t = np.nextafter(t, np.float32(-np.inf))
+        nodes[i].threshold = t
 
 
 def pack(estimators: list) -> PackedTrees:
@@ -108,13 +123,14 @@ def pack(estimators: list) -> PackedTrees:
     feature = np.empty(total, dtype=np.int64)
     threshold = np.empty(total, dtype=np.float64)
     value = np.empty(total, dtype=np.float64)
+    nodes = np.empty(total, dtype=NODE)
     tree_start, target_start, depths = [0], [0], []
     for trees in per_target:
         for t in trees:
             tr = t.tree_
             a, b = tree_start[-1], tree_start[-1] + tr.node_count
             _fill(tr.children_left, tr.children_right, tr.feature, tr.threshold,
-                  children[a:b], feature[a:b], threshold[a:b])  # fmt: skip
+                  children[a:b], feature[a:b], threshold[a:b], nodes[a:b], a)  # fmt: skip
             value[a:b] = _leaf_values(t)
             depths.append(int(tr.max_depth))
             tree_start.append(b)
@@ -127,6 +143,7 @@ def pack(estimators: list) -> PackedTrees:
         tree_start=np.asarray(tree_start, dtype=np.int64),
         depth=np.asarray(depths, dtype=np.int64),
         target_start=np.asarray(target_start, dtype=np.int64),
+        nodes=nodes,
     )
 
 
@@ -135,8 +152,7 @@ LANES = 16
 
 
 @numba.njit(cache=True)
-def _block_target(x32, nb, j, children, feature, threshold, value, tree_start, depth,
-                  target_start, node, out):  # fmt: skip
+def _block_target(x32, nb, j, nodes, value, tree_start, depth, target_start, node, out):
     """Target ``j`` for the first ``nb`` rows of ``x32 (LANES, n_features)`` into ``out``."""
     t0 = target_start[j]
     t1 = target_start[j + 1]
@@ -150,9 +166,9 @@ def _block_target(x32, nb, j, children, feature, threshold, value, tree_start, d
             moved = False
             for b in range(nb):
                 nd = node[b]
-                # sklearn: left when float32(x) <= threshold (compared in float64)
-                go_right = np.float64(x32[b, feature[nd]]) > threshold[nd]
-                nxt = root + children[nd, np.int64(go_right)]
+                rec = nodes[nd]
+                # sklearn: left when float32(x) <= threshold (in float64; see NODE)
+                nxt = rec.right if x32[b, rec.feature] > rec.threshold else rec.left
                 moved |= nxt != nd
                 node[b] = nxt
             if not moved:  # every lane sits at a leaf
@@ -165,7 +181,7 @@ def _block_target(x32, nb, j, children, feature, threshold, value, tree_start, d
 
 
 @numba.njit(cache=True)
-def _predict(X, children, feature, threshold, value, tree_start, depth, target_start, out):
+def _predict(X, nodes, value, tree_start, depth, target_start, out):
     n, n_feat = X.shape
     n_targets = target_start.shape[0] - 1
     x32 = np.empty((LANES, n_feat), dtype=np.float32)
@@ -177,14 +193,13 @@ def _predict(X, children, feature, threshold, value, tree_start, depth, target_s
             for f in range(n_feat):
                 x32[b, f] = X[i0 + b, f]
         for j in range(n_targets):
-            _block_target(x32, nb, j, children, feature, threshold, value, tree_start, depth,
-                          target_start, node, col)  # fmt: skip
+            _block_target(x32, nb, j, nodes, value, tree_start, depth, target_start, node, col)  # fmt: skip
             for b in range(nb):
                 out[i0 + b, j] = col[b]
 
 
 def _arrays(p: PackedTrees) -> tuple:
-    return (p.children, p.feature, p.threshold, p.value, p.tree_start, p.depth, p.target_start)
+    return (p.nodes, p.value, p.tree_start, p.depth, p.target_start)
 
 
 def predict(packed: PackedTrees, X: np.ndarray) -> np.ndarray:
@@ -201,9 +216,7 @@ def _rollout_block(
     obs_hist,  # (pop, m, D) float64
     act_hist,  # (pop, m - 1, A) float64
     plans,  # (pop, H, A) float64
-    children,
-    feature,
-    threshold,
+    nodes,
     value,
     tree_start,
     depth,
@@ -250,10 +263,10 @@ def _rollout_block(
                 for k in range(A):
                     x32[b, f] = a[b, i, k]
                     f += 1
-        _block_target(x32, nb, reward_target, children, feature, threshold, value,
+        _block_target(x32, nb, reward_target, nodes, value,
                       tree_start, depth, target_start, node, rew)  # fmt: skip
         if term_target >= 0:
-            _block_target(x32, nb, term_target, children, feature, threshold, value,
+            _block_target(x32, nb, term_target, nodes, value,
                           tree_start, depth, target_start, node, col)  # fmt: skip
             for b in range(nb):
                 term[b] = col[b] > 0.5
@@ -266,7 +279,7 @@ def _rollout_block(
                     for k in range(A):
                         a[b, i, k] = a[b, i + 1, k]
         for d in range(D):
-            _block_target(x32, nb, d, children, feature, threshold, value, tree_start,
+            _block_target(x32, nb, d, nodes, value, tree_start,
                           depth, target_start, node, col)  # fmt: skip
             for b in range(nb):
                 if not done[b]:
@@ -287,22 +300,22 @@ def _rollout_block(
 
 
 @numba.njit(cache=True)
-def _rollout_serial(obs_hist, act_hist, plans, children, feature, threshold, value, tree_start,
+def _rollout_serial(obs_hist, act_hist, plans, nodes, value, tree_start,
                     depth, target_start, absolute, reward_target, term_target, states, rewards,
                     terminated):  # fmt: skip
     for p0 in range(0, plans.shape[0], LANES):
-        _rollout_block(p0, obs_hist, act_hist, plans, children, feature, threshold, value,
+        _rollout_block(p0, obs_hist, act_hist, plans, nodes, value,
                        tree_start, depth, target_start, absolute, reward_target, term_target,
                        states, rewards, terminated)  # fmt: skip
 
 
 @numba.njit(cache=True, parallel=True)
-def _rollout_parallel(obs_hist, act_hist, plans, children, feature, threshold, value, tree_start,
+def _rollout_parallel(obs_hist, act_hist, plans, nodes, value, tree_start,
                       depth, target_start, absolute, reward_target, term_target, states, rewards,
                       terminated):  # fmt: skip
     n_blocks = (plans.shape[0] + LANES - 1) // LANES
     for blk in numba.prange(n_blocks):
-        _rollout_block(blk * LANES, obs_hist, act_hist, plans, children, feature, threshold,
+        _rollout_block(blk * LANES, obs_hist, act_hist, plans, nodes,
                        value, tree_start, depth, target_start, absolute, reward_target,
                        term_target, states, rewards, terminated)  # fmt: skip
 
