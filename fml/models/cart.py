@@ -373,6 +373,82 @@ def _scan_order_free(x, y, iv, start, end, sum_total, w_node, best_proxy, inv):
     return best_proxy, best_pos, tied
 
 
+BLOCK = 32
+"""Split positions a block-pruned scan (:func:`_scan_blocks`) bounds at once."""
+BLOCK_MIN = 128
+"""Nodes at least this large are scanned block-pruned."""
+
+
+@numba.njit(cache=True, nogil=True)
+def _scan_blocks(x, y, iv, start, end, sum_total, w_node, best_proxy, inv, may_tie):
+    """:func:`_scan_order_free`, skipping blocks of positions that cannot beat ``best_proxy``.
+
+    With ``k`` samples left, sklearn's proxy is ``S**2/m + m D**2 / (k (m - k))`` in exact
+    arithmetic, ``D`` the left sum's deviation from ``k`` times the node mean. Over a block of
+    positions a first pass (sums only) bounds ``|D|`` and ``k (m - k)``; if the bound (widened
+    far beyond rounding) stays below the best so far, no position in the block can beat it and
+    the block's values are never read. Otherwise the block is scanned exactly as
+    :func:`_scan_order_free` does. Same result; the tie flag is ``may_tie`` where a block was
+    skipped (unknown, so "tied": the safe answer for the replays that read it).
+    """
+    m = w_node
+    mean = sum_total / w_node
+    base = sum_total * sum_total / w_node
+    cut = best_proxy - 1e-12 * abs(best_proxy)
+    best_pos = end
+    sum_left = 0.0
+    tied = False
+    skipped = False
+    q = start
+    last = end - 1
+    while q < last:
+        qb = min(q + BLOCK, last)
+        # pass 1: the block's left sums, and the range of their deviations from the mean line
+        s_ = sum_left
+        d_lo = np.inf
+        d_hi = -np.inf
+        for t in range(q, qb):
+            s_ += 1.0 * y[iv[t]]
+            d = s_ - (t + 1 - start) * mean
+            d_lo = min(d_lo, d)
+            d_hi = max(d_hi, d)
+        k0 = float(q + 1 - start)
+        k1 = float(qb - start)
+        kk = min(k0 * (m - k0), k1 * (m - k1))  # k (m - k) is concave: least at an end
+        dm = max(-d_lo, d_hi)
+        dm += 1e-10 * (dm + abs(sum_total))
+        bound = (base + m * dm * dm / kk) * (1.0 + 1e-9)
+        if bound < cut:
+            sum_left = s_
+            skipped = True
+            q = qb
+            continue
+        # pass 2: the block exactly as _scan_order_free scans it
+        v = x[iv[q]]
+        for t in range(q, qb):
+            sum_left += 1.0 * y[iv[t]]
+            v_next = x[iv[t + 1]]
+            above = v_next > v + FEATURE_THRESHOLD
+            tied |= v_next == v
+            v = v_next
+            if above:
+                k = t + 1 - start
+                sum_right = sum_total - sum_left
+                guess = sum_left * sum_left * inv[k] + sum_right * sum_right * inv[end - start - k]
+                if guess >= cut:
+                    w_left = float(k)
+                    w_right = w_node - w_left
+                    proxy = sum_left * sum_left / w_left + sum_right * sum_right / w_right
+                    if proxy > best_proxy:
+                        best_proxy = proxy
+                        best_pos = t + 1
+                        cut = best_proxy - 1e-12 * abs(best_proxy)
+        q = qb
+    if skipped:
+        tied = may_tie
+    return best_proxy, best_pos, tied
+
+
 @numba.njit(cache=True, nogil=True, inline="always")
 def _partition_final(XT, samples, f, threshold, start, end):
     """sklearn's partition_samples_final: samples[start:end] split in place (unstably) at
@@ -772,8 +848,12 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
                     vals = fv
                     iv = samples
                 if node_mode != 0:
-                    proxy, p, tied = _scan_order_free(Xf, y, iv, start, end, sum_total, w_node,
-                                                      best_proxy, inv)  # fmt: skip
+                    if n_node >= BLOCK_MIN:
+                        proxy, p, tied = _scan_blocks(Xf, y, iv, start, end, sum_total, w_node,
+                                                      best_proxy, inv, has_ties[f])  # fmt: skip
+                    else:
+                        proxy, p, tied = _scan_order_free(Xf, y, iv, start, end, sum_total,
+                                                          w_node, best_proxy, inv)  # fmt: skip
                     if node_mode == 1:  # record the sort, for _recover
                         nseq[node_count, n_rec] = f
                         ntie[node_count, n_rec] = tied
