@@ -193,3 +193,23 @@ def test_strict_recovers_sklearns_order_where_rounding_decides_a_stop():
                 free_differs += not identical(free, ref, "close")
                 trees += 1
     assert recovered > 100 and free_differs > trees // 10, (recovered, free_differs, trees)
+
+
+def test_block_pruned_scan_equals_the_full_scan():
+    from fml.models.cart import _scan_blocks, _scan_order_free
+
+    rng = np.random.default_rng(4)
+    for trial in range(40):
+        n = int(rng.integers(2, 3000))
+        x = np.round(rng.normal(size=n), int(rng.integers(0, 4))).astype(np.float32)
+        y = float32_deltas(rng, n) + (rng.random() < 0.5) * (x > 0)  # exact sums, some signal
+        iv = np.argsort(x, kind="stable").astype(np.int32)
+        inv = np.zeros(n + 1)
+        inv[1:] = 1.0 / np.arange(1, n + 1)
+        st = float(np.sum(y))
+        full = _scan_order_free(x, y, iv, 0, n, st, float(n), -np.inf, inv)
+        for best in (-np.inf, full[0] * (1 - 1e-9), full[0], full[0] * 0.5):  # bests so far
+            a = _scan_order_free(x, y, iv, 0, n, st, float(n), best, inv)
+            b = _scan_blocks(x, y, iv, 0, n, st, float(n), best, inv, True)
+            assert a[:2] == b[:2], (trial, best)
+            assert b[2] or not a[2]  # a skipped block may only make the tie flag "tied"

@@ -613,7 +613,8 @@ def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, 
 
 
 @numba.njit(cache=True, nogil=True)
-def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, val, mgl):
+def _build(XT, y, root_sorted, root32, has_ties, inv, seed, mode, left, right, feat, thr, imp,
+           nsamp, val, mgl):  # fmt: skip
     """Grow one tree; fills the node arrays, returns (node_count, max_depth, n_uncertain,
     n_replayed, n_recovered): ``n_replayed`` nodes replayed sklearn's sample order.
 
@@ -633,25 +634,15 @@ def _build(XT, y, root_sorted, seed, mode, left, right, feat, thr, imp, nsamp, v
     squared sums (nothing can differ below).
     """
     F, n = XT.shape
-    S = root_sorted.astype(np.int32)  # per-feature sorted sample order, split stably down the tree
+    S = root32.copy()  # per-feature sorted sample order, split stably down the tree
     gv = np.empty(n, dtype=np.float32)  # a feature's values in its sorted order (replayed nodes)
     ties = np.empty(n, dtype=np.int64)  # scratch of _replay
-    inv = np.empty(n + 1, dtype=np.float64)  # 1/k, for the scans' cheap estimates
-    inv[0] = 0.0
-    for k in range(1, n + 1):
-        inv[k] = 1.0 / k
     pending = np.empty(F, dtype=np.int64)
     samples = np.arange(n).astype(np.int32)  # sklearn's sample order, replayed (mode 0)
-    has_ties = np.zeros(F, dtype=np.bool_)  # a feature without equal values never ties in a node
     low = np.empty(n, dtype=np.int16)  # per target: exponent of its lowest set bit
     bits = np.empty(n, dtype=np.int16)  # and its significant bits
     for q in range(n):
         low[q], bits[q] = _low_bit(y[q])
-    for f in range(F):
-        for q in range(1, n):
-            if XT[f, S[f, q]] == XT[f, S[f, q - 1]]:
-                has_ties[f] = True
-                break
     features = np.arange(F)
     constant_features = np.zeros(F, dtype=np.int64)
     fv = np.empty(n, dtype=np.float32)
@@ -1133,6 +1124,20 @@ class SortedInputs:
     def __init__(self) -> None:
         self.XT = np.empty((0, 0), dtype=np.float32)
         self.order = np.empty((0, 0), dtype=np.int64)
+        self._shared: tuple | None = None
+
+    def shared(self) -> tuple:
+        """What every tree of a refit reads: the orders as int32 ``(F, n)``, whether each
+        feature has two equal values ``(F,)`` (one without never ties in a node), and ``1/k``
+        for ``k = 0..n`` (0 for 0; the scans' cheap estimates)."""
+        if self._shared is None:
+            order32 = self.order.astype(np.int32)
+            vals = np.take_along_axis(self.XT, self.order, axis=1)
+            has_ties = (vals[:, 1:] == vals[:, :-1]).any(axis=1)
+            inv = np.zeros(self.n + 1, dtype=np.float64)
+            inv[1:] = 1.0 / np.arange(1, self.n + 1)
+            self._shared = (order32, has_ties, inv)
+        return self._shared
 
     @property
     def n(self) -> int:
@@ -1150,6 +1155,7 @@ class SortedInputs:
         ):
             self.XT = XT
             self.order = np.argsort(XT, axis=1, kind="stable").astype(np.int64)
+            self._shared = None
             return
         new = np.arange(n_old, XT.shape[1])
         order = np.empty((XT.shape[0], XT.shape[1]), dtype=np.int64)
@@ -1160,6 +1166,7 @@ class SortedInputs:
             order[f] = np.insert(self.order[f], at, new_sorted)
         self.XT = XT
         self.order = order
+        self._shared = None
 
 
 ORDERS = ("strict", "free", "replay")
@@ -1215,8 +1222,22 @@ def build_tree(
     val = np.empty(cap, np.float64)
     mgl = np.empty(cap, np.uint8)
     mode = {"replay": 0, "strict": 1, "free": 2}[order]
+    shared = inputs.shared()
     count, depth, uncertain, replayed, recovered = _build(
-        inputs.XT, y, inputs.order, seed, mode, left, right, feat, thr, imp, nsamp, val, mgl
+        inputs.XT,
+        y,
+        inputs.order,
+        *shared,
+        seed,
+        mode,
+        left,
+        right,
+        feat,
+        thr,
+        imp,
+        nsamp,
+        val,
+        mgl,
     )
     nodes = np.zeros(count, dtype=NODE_DTYPE)
     nodes["left_child"] = left[:count]

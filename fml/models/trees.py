@@ -147,7 +147,7 @@ def pack(estimators: list) -> PackedTrees:
     )
 
 
-LANES = 16
+LANES = 50
 """Inputs walked through a tree together by the kernels."""
 
 
