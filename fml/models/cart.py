@@ -1068,9 +1068,11 @@ def _build(XT, y, root_sorted, root32, has_ties, inv, seed, mode, left, right, f
                 goes_left[S[best_f, q]] = 1 if q < best_pos else 0
         # a lopsided split is predictable: branch; a balanced one is not: write both ways
         lopsided = 8 * min(best_pos - start, end - best_pos) < end - start
-        # features constant here stay constant below and are never read again: not split
+        # features constant here stay constant below and are never read again: not split; the
+        # best feature's order is split already (its first best_pos samples go left)
         for k in range(n_total):
             skip[constant_features[k]] = True
+        skip[best_f] = True
         for f in range(F):
             if skip[f]:
                 skip[f] = False
