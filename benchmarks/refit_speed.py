@@ -3,11 +3,12 @@
 For 5 targets (CartPole: 4 state dims + reward) and 9 targets (LunarLander: 8 + reward) at
 10k / 50k / 100k rows of random-play data with the faithful model's inputs, times one refit of all
 targets with sklearn sequential, sklearn over 2 threads, and fml's builder (``cart.build_tree``)
-with ``order="strict"`` (the default) on 1 and 2 threads, ``"free"`` and ``"replay"`` on 1 thread
-(fresh sorted inputs each time). Agreement with sklearn: trees with identical structure,
-thresholds, counts and values (``strict``/``free``), trees identical in every field including
-impurity (``replay``), and the share of identical predictions on perturbed rows (``free``; the
-others are identical by construction).
+with ``order="strict"`` (the default) on 1 and 2 threads, ``"free"`` (a diagnostic: stop tests
+within rounding decided by our own rounding) and ``"replay"`` on 1 thread (fresh sorted inputs
+each time). Agreement with sklearn: trees with identical structure, thresholds, counts and values
+(``strict``/``free``), trees identical in every field including impurity (``replay``), and the
+share of identical predictions on perturbed rows (``free``; the others are identical by
+construction).
 Estimates the total refit time of a faithful 100,000-step CartPole run (a refit every 100 steps
 plus one per episode end, ~1,250 refits, cost taken as linear in rows up to 100k).
 ``--real-steps N`` adds the rows of an N-step DFM CartPole run (refit=growing, seed 0): real

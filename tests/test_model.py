@@ -116,5 +116,5 @@ def test_refits_are_seeded_and_repeatable():
         return model
 
     a, b = fitted(0), fitted(0)
-    np.testing.assert_array_equal(a.packed.threshold, b.packed.threshold)
-    np.testing.assert_array_equal(a.packed.feature, b.packed.feature)
+    np.testing.assert_array_equal(a.packed.nodes, b.packed.nodes)
+    np.testing.assert_array_equal(a.packed.value, b.packed.value)

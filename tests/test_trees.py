@@ -25,8 +25,9 @@ def _data(n=2000, d=6, seed=0):
         DecisionTreeRegressor(max_depth=4, random_state=1),
         RandomForestRegressor(n_estimators=7, random_state=0),
         ExtraTreesRegressor(n_estimators=5, random_state=0),
+        DecisionTreeRegressor(max_leaf_nodes=60, random_state=0),  # best-first: relabelled
     ],
-    ids=["tree", "shallow", "forest", "extra"],
+    ids=["tree", "shallow", "forest", "extra", "best-first"],
 )
 def test_compiled_predict_equals_sklearn(est):
     X, y = _data()
@@ -35,6 +36,12 @@ def test_compiled_predict_equals_sklearn(est):
     Xq = np.concatenate([X[1500:], X[:200]])  # held-out and training points
     got = trees.predict(packed, Xq)[:, 0]
     np.testing.assert_array_equal(got, est.predict(Xq))
+
+
+def test_pack_refuses_what_its_nodes_cannot_hold():
+    X = np.random.default_rng(0).normal(size=(50, 130))  # more features than a node's 7 bits
+    with pytest.raises(TypeError, match="features"):
+        trees.pack([DecisionTreeRegressor(random_state=0).fit(X, X[:, 0])])
 
 
 def test_compiled_classifier_matches_predict():

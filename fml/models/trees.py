@@ -21,32 +21,31 @@ import numpy as np
 from sklearn.ensemble import ExtraTreesRegressor, RandomForestRegressor
 from sklearn.tree import DecisionTreeClassifier, DecisionTreeRegressor
 
-NODE = np.dtype(
-    [("left", np.int32), ("right", np.int32), ("feature", np.int32), ("threshold", np.float32)]
-)
-"""A node as the kernels read it: 16 bytes, one load. Children are global node indices (a leaf
-points at itself); ``threshold`` is the largest float32 not above sklearn's float64 threshold,
-so for a float32 input ``x <= threshold`` here exactly when ``float64(x) <= threshold`` there."""
+NODE = np.dtype([("threshold", np.float32), ("link", np.int32)])
+"""A node as the kernels read it: 8 bytes, one load. Nodes are stored in depth-first preorder, so
+a node's left child is the next node; ``link`` holds the right child (index within its tree)
+times 128 plus the feature. ``threshold`` is the largest float32 not above sklearn's float64
+threshold, so for a float32 input ``x <= threshold`` here exactly when ``float64(x) <=
+threshold`` there. A leaf has threshold -inf and links to itself: every input stays."""
+FEATURE_BITS = 7
+"""Bits of ``link`` that hold the feature (at most 127 features; 2**24 nodes per tree)."""
 
 
 @dataclass(frozen=True)
 class PackedTrees:
     """Flat arrays of the trees of several targets (see the module docstring).
 
-    Leaves are self-loops (both children point at the leaf, feature 0), so a walk of
-    ``depth[k]`` levels from the root of tree ``k`` ends at the right leaf without a branch on
-    "is this a leaf": the kernels walk several inputs through a tree at once, branch-free, which
-    lets the CPU overlap their memory loads (about 3x faster than one input at a time).
+    Leaves are self-loops (see :data:`NODE`), so a walk of ``depth[k]`` levels from the root of
+    tree ``k`` ends at the right leaf without a branch on "is this a leaf": the kernels walk
+    several inputs through a tree at once, branch-free, which lets the CPU overlap their memory
+    loads (about 3x faster than one input at a time).
     """
 
-    children: np.ndarray  # (n_nodes, 2) int64: [left, right], local to the tree; leaf: itself
-    feature: np.ndarray  # (n_nodes,) int64 (0 at leaves)
-    threshold: np.ndarray  # (n_nodes,) float64: go left when float32(x) <= threshold
-    value: np.ndarray  # (n_nodes,) float64: leaf prediction
+    nodes: np.ndarray  # (n_nodes,) NODE records, each tree in depth-first preorder
+    value: np.ndarray  # (n_nodes,) float64: leaf prediction (same order)
     tree_start: np.ndarray  # (n_trees + 1,) int64
     depth: np.ndarray  # (n_trees,) int64
     target_start: np.ndarray  # (n_targets + 1,) int64
-    nodes: np.ndarray  # (n_nodes,) NODE records: what the kernels walk
 
     @property
     def n_targets(self) -> int:
@@ -54,7 +53,7 @@ class PackedTrees:
 
     @property
     def n_nodes(self) -> int:
-        return int(self.feature.size)
+        return int(self.nodes.size)
 
 
 def tree_list(estimator) -> list | None:
@@ -89,25 +88,42 @@ def _leaf_values(tree) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _fill(left, right, feat, thr, children, feature, threshold, nodes, offset):
-    """One tree's nodes into the packed arrays; a leaf points at itself (feature 0)."""
-    for i in range(left.shape[0]):
+def _fill(left, right, feat, thr, val, nodes, value):
+    """One tree's nodes into the packed arrays, in depth-first preorder (sklearn's own order
+    for its depth-first builder; relabelled otherwise). Returns False if the tree does not fit
+    :data:`NODE` (too many nodes)."""
+    n = left.shape[0]
+    if n >= 1 << (31 - FEATURE_BITS):
+        return False
+    new = np.empty(n, dtype=np.int64)  # preorder index of each sklearn node
+    order = np.empty(n, dtype=np.int64)
+    stack = np.empty(n + 1, dtype=np.int64)
+    top = 1
+    stack[0] = 0
+    k = 0
+    while top > 0:
+        top -= 1
+        i = stack[top]
+        new[i] = k
+        order[k] = i
+        k += 1
+        if left[i] != -1:
+            stack[top] = right[i]
+            stack[top + 1] = left[i]
+            top += 2
+    for k in range(n):
+        i = order[k]
+        value[k] = val[i]
         if left[i] == -1:
-            children[i, 0] = i
-            children[i, 1] = i
-            feature[i] = 0
+            nodes[k].threshold = -np.inf
+            nodes[k].link = k << FEATURE_BITS
         else:
-            children[i, 0] = left[i]
-            children[i, 1] = right[i]
-            feature[i] = feat[i]
-        threshold[i] = thr[i]
-        nodes[i].left = offset + children[i, 0]
-        nodes[i].right = offset + children[i, 1]
-        nodes[i].feature = feature[i]
-        t = np.float32(thr[i])
-        if np.float64(t) > thr[i]:  # rounded up: step down to the float32 below
-            t = np.nextafter(t, np.float32(-np.inf))
-        nodes[i].threshold = t
+            t = np.float32(thr[i])
+            if np.float64(t) > thr[i]:  # rounded up: step down to the float32 below
+                t = np.nextafter(t, np.float32(-np.inf))
+            nodes[k].threshold = t
+            nodes[k].link = (new[right[i]] << FEATURE_BITS) | feat[i]
+    return True
 
 
 def pack(estimators: list) -> PackedTrees:
@@ -117,11 +133,10 @@ def pack(estimators: list) -> PackedTrees:
         trees = tree_list(est)
         if trees is None or not is_packable(est):
             raise TypeError(f"cannot pack {type(est).__name__}")
+        if trees[0].n_features_in_ >= 1 << FEATURE_BITS:
+            raise TypeError(f"cannot pack trees over {trees[0].n_features_in_} features")
         per_target.append(trees)
     total = sum(t.tree_.node_count for trees in per_target for t in trees)
-    children = np.empty((total, 2), dtype=np.int64)
-    feature = np.empty(total, dtype=np.int64)
-    threshold = np.empty(total, dtype=np.float64)
     value = np.empty(total, dtype=np.float64)
     nodes = np.empty(total, dtype=NODE)
     tree_start, target_start, depths = [0], [0], []
@@ -129,25 +144,22 @@ def pack(estimators: list) -> PackedTrees:
         for t in trees:
             tr = t.tree_
             a, b = tree_start[-1], tree_start[-1] + tr.node_count
-            _fill(tr.children_left, tr.children_right, tr.feature, tr.threshold,
-                  children[a:b], feature[a:b], threshold[a:b], nodes[a:b], a)  # fmt: skip
-            value[a:b] = _leaf_values(t)
+            if not _fill(tr.children_left, tr.children_right, tr.feature, tr.threshold,
+                         _leaf_values(t), nodes[a:b], value[a:b]):  # fmt: skip
+                raise TypeError(f"cannot pack a tree of {tr.node_count} nodes")
             depths.append(int(tr.max_depth))
             tree_start.append(b)
         target_start.append(target_start[-1] + len(trees))
     return PackedTrees(
-        children=children,
-        feature=feature,
-        threshold=threshold,
+        nodes=nodes,
         value=value,
         tree_start=np.asarray(tree_start, dtype=np.int64),
         depth=np.asarray(depths, dtype=np.int64),
         target_start=np.asarray(target_start, dtype=np.int64),
-        nodes=nodes,
     )
 
 
-LANES = 50
+LANES = 16
 """Inputs walked through a tree together by the kernels."""
 
 
@@ -161,20 +173,21 @@ def _block_target(x32, nb, j, nodes, value, tree_start, depth, target_start, nod
     for k in range(t0, t1):
         root = tree_start[k]
         for b in range(nb):
-            node[b] = root
+            node[b] = 0  # (index within the tree)
         for _ in range(depth[k]):
             moved = False
             for b in range(nb):
                 nd = node[b]
-                rec = nodes[nd]
+                rec = nodes[root + nd]
                 # sklearn: left when float32(x) <= threshold (in float64; see NODE)
-                nxt = rec.right if x32[b, rec.feature] > rec.threshold else rec.left
+                f = rec.link & ((1 << FEATURE_BITS) - 1)
+                nxt = (rec.link >> FEATURE_BITS) if x32[b, f] > rec.threshold else nd + 1
                 moved |= nxt != nd
                 node[b] = nxt
             if not moved:  # every lane sits at a leaf
                 break
         for b in range(nb):
-            out[b] += value[node[b]]
+            out[b] += value[root + node[b]]
     if t1 - t0 > 1:
         for b in range(nb):
             out[b] /= t1 - t0
