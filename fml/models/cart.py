@@ -19,7 +19,11 @@ What makes it faster is what this workload has and sklearn cannot assume:
   order — which depends on how its introsort permuted tied values, and which the builder would
   otherwise have to replay node by node — then cannot change a single sum, proxy, split or
   value: such nodes grow *order-free*. Only nodes whose sums can round (continuous float64
-  rewards, mostly near the root) replay sklearn's sorts of tied features.
+  rewards, mostly near the root) replay sklearn's sorts of tied features;
+- where the rounding of squared sums (which order-free nodes take in their own order) could
+  decide a stop test, sklearn's order is recovered locally (:func:`_recover`) instead;
+- large nodes skip blocks of split positions that a bound shows cannot win
+  (:func:`_scan_blocks`), and the best feature's sorted order is never split.
 
 What can differ from sklearn, and the knob that removes it, is in :func:`build_tree`.
 Inputs must be finite (no missing values); the model falls back to sklearn otherwise.
