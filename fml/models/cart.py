@@ -351,12 +351,21 @@ def _scan_order_free(x, y, iv, start, end, sum_total, w_node, best_proxy, inv):
     sklearn's proxy is computed (two divisions) only where a cheap estimate with reciprocals
     ``inv[k] = 1/k`` (off by a few ulps) says it could beat the best so far.
     """
+    sum_left, best_proxy, best_pos, tied = _scan_range(
+        x, y, iv, start, end, start, end - 1, 0.0, sum_total, w_node, best_proxy, end, inv
+    )
+    return best_proxy, best_pos, tied
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _scan_range(x, y, iv, start, end, q0, q1, sum_left, sum_total, w_node, best_proxy, best_pos,
+                inv):  # fmt: skip
+    """The positions after ``q0 .. q1 - 1`` of :func:`_scan_order_free` (``sum_left``: the sum
+    before ``q0``): returns the sum after them, the best proxy and position, the tie flag."""
     cut = best_proxy - 1e-12 * abs(best_proxy)
-    best_pos = end
-    sum_left = 0.0
     tied = False
-    v = x[iv[start]]
-    for q in range(start, end - 1):
+    v = x[iv[q0]]
+    for q in range(q0, q1):
         sum_left += 1.0 * y[iv[q]]
         v_next = x[iv[q + 1]]
         above = v_next > v + FEATURE_THRESHOLD
@@ -374,7 +383,7 @@ def _scan_order_free(x, y, iv, start, end, sum_total, w_node, best_proxy, inv):
                     best_proxy = proxy
                     best_pos = q + 1
                     cut = best_proxy - 1e-12 * abs(best_proxy)
-    return best_proxy, best_pos, tied
+    return sum_left, best_proxy, best_pos, tied
 
 
 BLOCK = 32
@@ -428,25 +437,11 @@ def _scan_blocks(x, y, iv, start, end, sum_total, w_node, best_proxy, inv, may_t
             q = qb
             continue
         # pass 2: the block exactly as _scan_order_free scans it
-        v = x[iv[q]]
-        for t in range(q, qb):
-            sum_left += 1.0 * y[iv[t]]
-            v_next = x[iv[t + 1]]
-            above = v_next > v + FEATURE_THRESHOLD
-            tied |= v_next == v
-            v = v_next
-            if above:
-                k = t + 1 - start
-                sum_right = sum_total - sum_left
-                guess = sum_left * sum_left * inv[k] + sum_right * sum_right * inv[end - start - k]
-                if guess >= cut:
-                    w_left = float(k)
-                    w_right = w_node - w_left
-                    proxy = sum_left * sum_left / w_left + sum_right * sum_right / w_right
-                    if proxy > best_proxy:
-                        best_proxy = proxy
-                        best_pos = t + 1
-                        cut = best_proxy - 1e-12 * abs(best_proxy)
+        sum_left, best_proxy, best_pos, t_ = _scan_range(
+            x, y, iv, start, end, q, qb, sum_left, sum_total, w_node, best_proxy, best_pos, inv
+        )
+        tied |= t_
+        cut = best_proxy - 1e-12 * abs(best_proxy)
         q = qb
     if skipped:
         tied = may_tie
@@ -980,15 +975,7 @@ def _build(XT, y, root_sorted, root32, has_ties, inv, seed, mode, left, right, f
             lazy = -1
             n_pending = 0
             if replay_now and best_pos < end:
-                # partition_samples_final
-                ps = start
-                pe = end
-                while ps < pe:
-                    if np.float64(XT[best_f, samples[ps]]) <= best_thr:
-                        ps += 1
-                    else:
-                        pe -= 1
-                        samples[ps], samples[pe] = samples[pe], samples[ps]
+                _partition_final(XT, samples, best_f, best_thr, start, end)
                 # reset + update(best_pos) on the partitioned order, children impurity
                 if (best_pos - start) <= (end - best_pos):
                     sum_left = 0.0
