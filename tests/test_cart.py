@@ -8,7 +8,7 @@ from sklearn.tree import DecisionTreeRegressor
 
 from fml.experiment.train import prepare, run
 from fml.models import DecomposedForwardModel, ModelConfig
-from fml.models.cart import ORDERS, SKLEARN_VERSION, SortedInputs, build_tree
+from fml.models.cart import ORDERS, SKLEARN_VERSION, SortedInputs, _exactness, _low_bit, build_tree
 
 STRUCTURE = ("children_left", "children_right", "feature", "threshold", "value", "n_node_samples")
 
@@ -85,7 +85,8 @@ def test_order_free_growth_where_sums_are_exact_and_replay_where_they_round():
     assert identical(a, DecisionTreeRegressor(random_state=1).fit(X, deltas), "close")
     rounding = rng.normal(size=n)  # 53-bit targets: sums round until nodes are tiny
     b = build_tree(inputs, rounding, 1)
-    assert b.fml_replayed_ > b.tree_.node_count // 2
+    internal = int((b.tree_.children_left >= 0).sum())
+    assert b.fml_replayed_ > 0.8 * internal  # all but the smallest internal nodes
     assert identical(b, DecisionTreeRegressor(random_state=1).fit(X, rounding), "close")
     mixed = np.where(rng.random(n) < 0.5, 0.0, 30 * rng.normal(size=n))  # like a reward
     c = build_tree(inputs, mixed, 1, order="free")
@@ -95,6 +96,39 @@ def test_order_free_growth_where_sums_are_exact_and_replay_where_they_round():
     assert identical(strict, DecisionTreeRegressor(random_state=1).fit(X, mixed), "close")
     with pytest.raises(ValueError, match="order"):
         build_tree(inputs, mixed, 1, order="fast")
+
+
+def test_exactness_bound_is_tight_and_safe():
+    """Signed targets k * 2**-40 whose positive (and negative) part sums to just below 2**13
+    (= 2**(53 - 40)): every running sum in any order is exact, though sum|y| is twice the
+    limit; a positive part just above it makes some order round, and the check says so."""
+    rng = np.random.default_rng(3)
+    e = -40
+    limit = 2**53  # in units of 2**e
+    for target, expect in ((limit - 2**20, True), (limit + 1, False)):
+        k = rng.integers(2**40, 2**44, size=400)
+        k = k * (limit // k.sum())  # scale the positive part close to the limit
+        k[1] |= 1  # one odd multiple: the lowest set bit is 2**e
+        k[0] += target - k.sum()  # the positive part sums to target
+        ints = np.concatenate([k, -k])  # the negative part mirrors it
+        y = np.ldexp(ints.astype(np.float64), e)
+        assert np.array_equal(np.ldexp(y, -e).astype(np.int64), ints)  # each target exact
+        low = np.empty(len(y), np.int16)
+        bits = np.empty(len(y), np.int16)
+        for q, v in enumerate(y):
+            low[q], bits[q] = _low_bit(v)
+        order = np.arange(len(y))
+        sums_ok, _ = _exactness(y, low, bits, order, 0, len(y))
+        assert sums_ok == expect
+        positives_first = np.argsort(-ints, kind="stable")
+        run_float = np.cumsum(y[positives_first])
+        run_exact = np.cumsum(ints[positives_first])
+        rounds = not np.array_equal(np.ldexp(run_float, -e), run_exact.astype(np.float64))
+        assert rounds == (not expect)
+        for _ in range(20):  # exact in any order when the check passes
+            perm = rng.permutation(len(y))
+            if expect:
+                assert np.array_equal(np.ldexp(np.cumsum(y[perm]), -e), np.cumsum(ints[perm]))
 
 
 @pytest.mark.parametrize("task", ["CartPole-v1", "Pendulum-v1", "LunarLander-v3"])

@@ -292,16 +292,19 @@ def _exactness(y, low, bits, order, start, end):
     """Whether sums of the targets ``y[order[start:end]]`` are exact in every order: (sums,
     squared sums).
 
-    Every target is a multiple of 2**e, e the smallest exponent of their lowest set bits; a sum
-    of any of them in any order is then a multiple of 2**e no larger than sum|y|, exactly
-    representable while sum|y| < 2**(53 + e): no addition rounds, so no order can matter.
-    Differences of float32 states (the decomposed model's targets) and integer rewards usually
-    pass once a node is small enough; continuous float64 rewards rarely do. Squared sums pass
-    likewise when every y*y is exact (at most 26 significant bits) and sum y*y < 2**(53 + 2e).
+    Every target is a multiple of 2**e, e the smallest exponent of their lowest set bits. A
+    partial sum of any of them in any order (sklearn's running sums, its ``total - partial``
+    updates, a right child's ``total - left``) is the exact sum of some subset, so it is a
+    multiple of 2**e between ``-sum(y < 0)`` and ``sum(y > 0)``: exactly representable while
+    both are below 2**(53 + e). Then no addition rounds and no order can matter. Differences of
+    float32 states (the decomposed model's targets) and integer rewards usually pass once a node
+    is small enough; continuous float64 rewards rarely do. Squared sums pass likewise when every
+    y*y is exact (at most 26 significant bits) and sum y*y < 2**(53 + 2e).
     """
     e_min = 32767
     max_bits = 0
-    abs_sum = 0.0
+    pos_sum = 0.0
+    neg_sum = 0.0
     sq_sum = 0.0
     for q in range(start, end):
         i = order[q]
@@ -309,15 +312,19 @@ def _exactness(y, low, bits, order, start, end):
             e_min = low[i]
         if bits[i] > max_bits:
             max_bits = bits[i]
-        abs_sum += abs(y[i])
+        if y[i] > 0.0:
+            pos_sum += y[i]
+        else:
+            neg_sum -= y[i]
         sq_sum += y[i] * y[i]
     if e_min == 32767:
         return True, True  # all zero
     if e_min < -1000:
         return False, False  # not finite
-    # the float sums above round too: keep a factor of two in hand
-    sums = abs_sum < math.ldexp(1.0, 52 + e_min)
-    sq = sums and max_bits <= 26 and sq_sum < math.ldexp(1.0, 52 + 2 * e_min)
+    # the float sums above round too (relative error below (n - 1) eps): widen them by that
+    widen = 1.0 + 1.01 * (end - start) * EPSILON
+    sums = max(pos_sum, neg_sum) * widen < math.ldexp(1.0, 53 + e_min)
+    sq = sums and max_bits <= 26 and sq_sum * widen < math.ldexp(1.0, 53 + 2 * e_min)
     return sums, sq
 
 
