@@ -149,14 +149,23 @@ def test_identical_to_sklearn_on_a_real_run(task):
 def test_merged_sorted_inputs_equal_a_fresh_sort():
     rng = np.random.default_rng(0)
     X = np.round(rng.normal(size=(500, 4)), 2)
+    X[:, 0] = rng.permutation(500) / 64  # one column without ties
     inc = SortedInputs()
     for n in (100, 250, 500):
         inc.update(X[:n])
     fresh = SortedInputs()
     fresh.update(X)
-    vals_inc = np.take_along_axis(inc.XT, inc.order, axis=1)
-    vals_fresh = np.take_along_axis(fresh.XT, fresh.order, axis=1)
-    np.testing.assert_array_equal(vals_inc, vals_fresh)  # sorted values agree (ties may permute)
+    # the merges give a stable sort's order (ties by row), as a fresh sort does
+    stable = np.argsort(X.astype(np.float32).T, axis=1, kind="stable")
+    np.testing.assert_array_equal(inc.order, stable)
+    np.testing.assert_array_equal(fresh.order, stable)
+    has_ties, inv = inc.shared()
+    assert inc.order.dtype == np.int32
+    vals = np.take_along_axis(inc.XT, stable, axis=1)
+    np.testing.assert_array_equal(has_ties, (vals[:, 1:] == vals[:, :-1]).any(axis=1))
+    assert has_ties.tolist() == [False, True, True, True]
+    np.testing.assert_array_equal(inv[1:], 1.0 / np.arange(1, 501))
+    assert inv.shape == (501,) and inv[0] == 0.0
     y = rng.normal(size=500)
     for order in ORDERS:
         assert identical(build_tree(inc, y, 5, order=order), build_tree(fresh, y, 5, order=order))

@@ -107,3 +107,21 @@ def test_parallel_rollout_equals_serial():
     parallel = trees.rollout(packed, hist.obs, hist.act, plans, False, 3, -1, threads=2)
     for s, p in zip(serial, parallel, strict=True):
         np.testing.assert_array_equal(s, p)
+
+
+def test_grown_trees_pack_as_their_estimators_do():
+    """The exact builder's arrays pack (preorder taken as given) exactly as the sklearn
+    estimators made from them pack (relabelled by a depth-first walk)."""
+    from fml.models.cart import SortedInputs, grow_tree
+
+    rng = np.random.default_rng(4)
+    X = rng.normal(size=(3000, 5)).astype(np.float32)
+    X[:, 4] = rng.integers(0, 3, 3000)
+    inputs = SortedInputs()
+    inputs.update(X)
+    grown = [grow_tree(inputs, y, j) for j, y in enumerate(rng.normal(size=(3, 3000)))]
+    a = trees.pack(grown)
+    b = trees.pack([g.estimator() for g in grown])
+    for field in ("nodes", "value", "tree_start", "depth", "target_start"):
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+    assert a.n_nodes == sum(g.node_count for g in grown) > 5000

@@ -32,6 +32,7 @@ Inputs must be finite (no missing values); the model falls back to sklearn other
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -619,7 +620,7 @@ def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, 
 
 
 @numba.njit(cache=True, nogil=True)
-def _build(XT, y, root_sorted, root32, has_ties, inv, seed, mode, left, right, feat, thr, imp,
+def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr, imp,
            nsamp, val, mgl):  # fmt: skip
     """Grow one tree; fills the node arrays, returns (node_count, max_depth, n_uncertain,
     n_replayed, n_recovered): ``n_replayed`` nodes replayed sklearn's sample order.
@@ -640,7 +641,7 @@ def _build(XT, y, root_sorted, root32, has_ties, inv, seed, mode, left, right, f
     squared sums (nothing can differ below).
     """
     F, n = XT.shape
-    S = root32.copy()  # per-feature sorted sample order, split stably down the tree
+    S = root_sorted.copy()  # per-feature sorted sample order (int32), split stably down the tree
     gv = np.empty(n, dtype=np.float32)  # a feature's values in its sorted order (replayed nodes)
     ties = np.empty(n, dtype=np.int64)  # scratch of _replay
     pending = np.empty(F, dtype=np.int64)
@@ -1114,30 +1115,59 @@ def _build(XT, y, root_sorted, root32, has_ties, inv, seed, mode, left, right, f
     return node_count, max_depth, n_uncertain, n_replayed, n_recovered
 
 
+@numba.njit(cache=True, nogil=True)
+def _merge_orders(XT, old, old_vals, new_sorted, order, vals, has_ties):
+    """Merge each feature's sorted old rows ``old (F, n_old)`` (their values ``old_vals``) with
+    its sorted new rows ``new_sorted (F, k)`` (indices above every old one) into ``order``
+    ``(F, n)`` and their values ``vals``, as a stable sort of all rows would order
+    them (equal values: old rows first); ``has_ties (F,)``: whether two rows share a value."""
+    F, n_old = old.shape
+    k = new_sorted.shape[1]
+    for f in range(F):
+        x = XT[f]
+        i = 0
+        j = 0
+        tie = False
+        for q in range(n_old + k):
+            if j >= k or (i < n_old and old_vals[f, i] <= x[new_sorted[f, j]]):
+                s = old[f, i]
+                v = old_vals[f, i]
+                i += 1
+            else:
+                s = new_sorted[f, j]
+                v = x[s]
+                j += 1
+            if q > 0 and v == vals[f, q - 1]:
+                tie = True
+            order[f, q] = s
+            vals[f, q] = v
+        has_ties[f] = tie
+
+
 class SortedInputs:
     """An input matrix as sklearn sees it (float32) with each feature's sorted sample order.
 
     :meth:`update` takes the grown matrix: rows already seen keep their sorted orders, and the new
-    rows are merged in (``O(n)`` per feature rather than a fresh ``O(n log n)`` sort).
+    rows are merged in (``O(n)`` per feature rather than a fresh ``O(n log n)`` sort, compiled).
     """
 
     def __init__(self) -> None:
         self.XT = np.empty((0, 0), dtype=np.float32)
-        self.order = np.empty((0, 0), dtype=np.int64)
-        self._shared: tuple | None = None
+        self.order = np.empty((0, 0), dtype=np.int32)  # (F, n): each feature's sorted rows
+        self._vals = np.empty((0, 0), dtype=np.float32)  # XT's values in each sorted order
+        self._has_ties = np.zeros(0, dtype=np.bool_)
+        self._inv = np.zeros(1, dtype=np.float64)
 
     def shared(self) -> tuple:
-        """What every tree of a refit reads: the orders as int32 ``(F, n)``, whether each
-        feature has two equal values ``(F,)`` (one without never ties in a node), and ``1/k``
-        for ``k = 0..n`` (0 for 0; the scans' cheap estimates)."""
-        if self._shared is None:
-            order32 = self.order.astype(np.int32)
-            vals = np.take_along_axis(self.XT, self.order, axis=1)
-            has_ties = (vals[:, 1:] == vals[:, :-1]).any(axis=1)
-            inv = np.zeros(self.n + 1, dtype=np.float64)
-            inv[1:] = 1.0 / np.arange(1, self.n + 1)
-            self._shared = (order32, has_ties, inv)
-        return self._shared
+        """What every tree of a refit reads besides :attr:`order`: whether each feature has two
+        equal values ``(F,)`` (one without never ties in a node), and ``1/k`` for ``k = 0..n``
+        (0 for 0; the scans' cheap estimates)."""
+        n = self.n
+        if self._inv.shape[0] < n + 1:  # grown by doubling, so computed O(log n) times a run
+            cap = max(n + 1, 2 * self._inv.shape[0])
+            self._inv = np.zeros(cap, dtype=np.float64)
+            self._inv[1:] = 1.0 / np.arange(1, cap)
+        return self._has_ties, self._inv[: n + 1]
 
     @property
     def n(self) -> int:
@@ -1147,40 +1177,103 @@ class SortedInputs:
         X32 = np.asarray(X, dtype=np.float32)
         n_old = self.n
         XT = np.ascontiguousarray(X32.T)
+        F, n = XT.shape
         if (
             n_old == 0
-            or XT.shape[0] != self.XT.shape[0]
-            or n_old > XT.shape[1]
+            or F != self.XT.shape[0]
+            or n_old > n
             or not np.array_equal(XT[:, :n_old], self.XT)
         ):
-            self.XT = XT
-            self.order = np.argsort(XT, axis=1, kind="stable").astype(np.int64)
-            self._shared = None
-            return
-        new = np.arange(n_old, XT.shape[1])
-        order = np.empty((XT.shape[0], XT.shape[1]), dtype=np.int64)
-        for f in range(XT.shape[0]):
-            new_sorted = new[np.argsort(XT[f, new], kind="stable")]
-            old_vals = XT[f, self.order[f]]
-            at = np.searchsorted(old_vals, XT[f, new_sorted], side="right")
-            order[f] = np.insert(self.order[f], at, new_sorted)
+            old = np.empty((F, 0), dtype=np.int32)
+            old_vals = np.empty((F, 0), dtype=np.float32)
+            new_sorted = np.argsort(XT, axis=1, kind="stable").astype(np.int32)
+        else:
+            old = self.order
+            old_vals = self._vals
+            new = np.arange(n_old, n)
+            new_sorted = new[np.argsort(XT[:, n_old:], axis=1, kind="stable")].astype(np.int32)
+        order = np.empty((F, n), dtype=np.int32)
+        self._vals = np.empty((F, n), dtype=np.float32)
+        self._has_ties = np.zeros(F, dtype=np.bool_)
+        _merge_orders(XT, old, old_vals, np.ascontiguousarray(new_sorted), order, self._vals,
+                      self._has_ties)  # fmt: skip
         self.XT = XT
         self.order = order
-        self._shared = None
 
 
 ORDERS = ("strict", "free", "replay")
 """How :func:`build_tree` treats sklearn's sample order (see there)."""
 
 
+@dataclass(frozen=True)
+class GrownTree:
+    """A tree grown by the exact builder as sklearn's node arrays, ``(node_count,)`` each
+    (views; nodes in depth-first preorder, as sklearn numbers them).
+
+    :meth:`estimator` wraps it as a fitted ``DecisionTreeRegressor``; the decomposed model packs
+    it for its kernels straight from these arrays (:func:`fml.models.trees.pack`) and builds
+    the estimator only when someone asks for it.
+    """
+
+    left: np.ndarray  # children_left (int64, -1 at a leaf)
+    right: np.ndarray  # children_right
+    feature: np.ndarray  # split feature (int64, -2 at a leaf)
+    threshold: np.ndarray  # split threshold (float64, -2 at a leaf)
+    impurity: np.ndarray  # float64
+    n_node_samples: np.ndarray  # int64
+    value: np.ndarray  # mean target (float64)
+    missing_go_to_left: np.ndarray  # uint8
+    max_depth: int  # depth of the deepest leaf
+    n_features: int  # columns of the input matrix
+    random_state: int  # the estimator's random_state
+    replayed: int  # nodes grown replayed
+    uncertain: int  # tests decided by our rounding (0 unless order="free")
+    recovered: int  # tests for which sklearn's order was recovered
+
+    @property
+    def node_count(self) -> int:
+        return int(self.left.shape[0])
+
+    def estimator(self) -> DecisionTreeRegressor:
+        """A fitted ``DecisionTreeRegressor(random_state=random_state)`` holding this tree."""
+        count = self.node_count
+        nodes = np.zeros(count, dtype=NODE_DTYPE)
+        nodes["left_child"] = self.left
+        nodes["right_child"] = self.right
+        nodes["feature"] = self.feature
+        nodes["threshold"] = self.threshold
+        nodes["impurity"] = self.impurity
+        nodes["n_node_samples"] = self.n_node_samples
+        nodes["weighted_n_node_samples"] = self.n_node_samples.astype(np.float64)
+        nodes["missing_go_to_left"] = self.missing_go_to_left
+        est = DecisionTreeRegressor(random_state=self.random_state)
+        tree = Tree(self.n_features, np.array([1], dtype=np.intp), 1)
+        tree.__setstate__({"max_depth": self.max_depth, "node_count": count, "nodes": nodes,
+                           "values": self.value.reshape(count, 1, 1).copy()})  # fmt: skip
+        est.tree_ = tree
+        est.n_features_in_ = self.n_features
+        est.n_outputs_ = 1
+        est.max_features_ = self.n_features
+        est.fml_replayed_ = self.replayed
+        est.fml_uncertain_ = self.uncertain
+        est.fml_recovered_ = self.recovered
+        return est
+
+
 def build_tree(
     inputs: SortedInputs, y: np.ndarray, random_state: int, *, order: str = "strict"
 ) -> DecisionTreeRegressor:
-    """A fitted ``DecisionTreeRegressor(random_state=random_state)`` grown by the exact builder.
+    """A fitted ``DecisionTreeRegressor(random_state=random_state)`` grown by the exact builder:
+    :func:`grow_tree`, then :meth:`GrownTree.estimator` (``predict``, ``plot_tree`` and the
+    compiled path all work on it)."""
+    return grow_tree(inputs, y, random_state, order=order).estimator()
 
-    ``y`` has shape ``(n,)``, one target per row of ``inputs``. The returned estimator is a
-    genuine sklearn estimator (its ``tree_`` set from the grown arrays): ``predict``,
-    ``plot_tree`` and the compiled path all work on it.
+
+def grow_tree(
+    inputs: SortedInputs, y: np.ndarray, random_state: int, *, order: str = "strict"
+) -> GrownTree:
+    """The tree ``DecisionTreeRegressor(random_state=random_state)`` grows on ``inputs`` and
+    ``y`` (shape ``(n,)``, one target per row of ``inputs``), as node arrays.
 
     ``order`` says where sklearn's sample order (which decides how its floating-point sums
     round) is reproduced:
@@ -1200,9 +1293,8 @@ def build_tree(
       own trees do between seeds (seen: a third of held-out predictions, by up to 0.5% of the
       target's spread, in one tree of a real run). The tests use it to show that their data
       reaches such tests; it is no faster than ``"strict"``.
-    Attributes set on the estimator: ``fml_replayed_`` (nodes grown replayed),
-    ``fml_recovered_`` (tests for which sklearn's order was recovered) and ``fml_uncertain_``
-    (tests decided by our rounding; 0 unless ``order="free"``).
+    The counts (:class:`GrownTree` ``replayed``, ``recovered``, ``uncertain``) become the
+    estimator's attributes ``fml_replayed_``, ``fml_recovered_`` and ``fml_uncertain_``.
     """
     if order not in ORDERS:
         raise ValueError(f"order must be one of {ORDERS}, got {order!r}")
@@ -1239,24 +1331,19 @@ def build_tree(
         val,
         mgl,
     )
-    nodes = np.zeros(count, dtype=NODE_DTYPE)
-    nodes["left_child"] = left[:count]
-    nodes["right_child"] = right[:count]
-    nodes["feature"] = feat[:count]
-    nodes["threshold"] = thr[:count]
-    nodes["impurity"] = imp[:count]
-    nodes["n_node_samples"] = nsamp[:count]
-    nodes["weighted_n_node_samples"] = nsamp[:count].astype(np.float64)
-    nodes["missing_go_to_left"] = mgl[:count]
-    est = DecisionTreeRegressor(random_state=random_state)
-    tree = Tree(F, np.array([1], dtype=np.intp), 1)
-    tree.__setstate__({"max_depth": int(depth), "node_count": int(count), "nodes": nodes,
-                       "values": val[:count].reshape(count, 1, 1).copy()})  # fmt: skip
-    est.tree_ = tree
-    est.n_features_in_ = F
-    est.n_outputs_ = 1
-    est.max_features_ = F
-    est.fml_replayed_ = int(replayed)
-    est.fml_uncertain_ = int(uncertain)
-    est.fml_recovered_ = int(recovered)
-    return est
+    return GrownTree(
+        left=left[:count],
+        right=right[:count],
+        feature=feat[:count],
+        threshold=thr[:count],
+        impurity=imp[:count],
+        n_node_samples=nsamp[:count],
+        value=val[:count],
+        missing_go_to_left=mgl[:count],
+        max_depth=int(depth),
+        n_features=F,
+        random_state=int(random_state),
+        replayed=int(replayed),
+        uncertain=int(uncertain),
+        recovered=int(recovered),
+    )

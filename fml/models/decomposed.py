@@ -34,6 +34,7 @@ import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from fml.models import trees
+from fml.models.cart import GrownTree, SortedInputs, grow_tree
 from fml.models.regressors import REGRESSORS, make_regressor
 from fml.types import History, Rollout
 
@@ -98,7 +99,8 @@ class DecomposedForwardModel:
         self._X = np.empty((self._cap, self.n_features))
         self._Y = np.empty((self._cap, self.n_targets))
         self.n = 0
-        self.estimators: list[Any] = []
+        self._fitted: list[Any] = []  # per target: an estimator, or a cart.GrownTree
+        self._estimators: list[Any] | None = None
         self.packed: trees.PackedTrees | None = None
         self.fitted_on = 0
         self._sorted = None  # shared sorted inputs of the exact tree builder
@@ -170,7 +172,16 @@ class DecomposedForwardModel:
 
     @property
     def is_fitted(self) -> bool:
-        return bool(self.estimators)
+        return bool(self._fitted)
+
+    @property
+    def estimators(self) -> list[Any]:
+        """The fitted sklearn estimators, one per target (those of the exact builder are made
+        from its arrays on first access: the agent itself only needs the packed trees)."""
+        if self._estimators is None:
+            self._estimators = [f.estimator() if isinstance(f, GrownTree) else f
+                                for f in self._fitted]  # fmt: skip
+        return self._estimators
 
     def _make(self, j: int):
         if self.learned_termination and j == self.obs_dim + 1:
@@ -189,8 +200,6 @@ class DecomposedForwardModel:
 
         exact = self.uses_exact_builder and bool(np.isfinite(X).all())
         if exact:
-            from fml.models.cart import SortedInputs, build_tree
-
             if self._sorted is None:
                 self._sorted = SortedInputs()
             self._sorted.update(X)  # merges the rows added since the last fit
@@ -200,18 +209,21 @@ class DecomposedForwardModel:
             if self.learned_termination and j == self.obs_dim + 1:
                 return self._make(j).fit(X, y.astype(bool))
             if exact:
-                return build_tree(self._sorted, y, int(self._seeds[j]), order=self._order)
+                return grow_tree(self._sorted, y, int(self._seeds[j]), order=self._order)
             return self._make(j).fit(X, y)
 
         threads = self.config.fit_threads or min(os.cpu_count() or 1, self.n_targets)
         if threads > 1:
             with ThreadPoolExecutor(threads) as pool:
-                self.estimators = list(pool.map(fit_one, range(self.n_targets)))
+                self._fitted = list(pool.map(fit_one, range(self.n_targets)))
         else:
-            self.estimators = [fit_one(j) for j in range(self.n_targets)]
+            self._fitted = [fit_one(j) for j in range(self.n_targets)]
+        self._estimators = None
         self.packed = None
-        if self.config.compiled and all(trees.is_packable(e) for e in self.estimators):
-            self.packed = trees.pack(self.estimators)
+        if self.config.compiled and all(
+            isinstance(f, GrownTree) or trees.is_packable(f) for f in self._fitted
+        ):
+            self.packed = trees.pack(self._fitted)
         self.fitted_on = self.n
         self.n_fits += 1
         self.fit_seconds += time.perf_counter() - t0

@@ -21,6 +21,8 @@ import numpy as np
 from sklearn.ensemble import ExtraTreesRegressor, RandomForestRegressor
 from sklearn.tree import DecisionTreeClassifier, DecisionTreeRegressor
 
+from fml.models.cart import GrownTree
+
 NODE = np.dtype([("threshold", np.float32), ("link", np.int32)])
 """A node as the kernels read it: 8 bytes, one load. Nodes are stored in depth-first preorder, so
 a node's left child is the next node; ``link`` holds the right child (index within its tree)
@@ -88,19 +90,23 @@ def _leaf_values(tree) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _fill(left, right, feat, thr, val, nodes, value):
+def _fill(left, right, feat, thr, val, nodes, value, preorder):
     """One tree's nodes into the packed arrays, in depth-first preorder (sklearn's own order
-    for its depth-first builder; relabelled otherwise). Returns False if the tree does not fit
-    :data:`NODE` (too many nodes)."""
+    for its depth-first builder; relabelled otherwise, unless ``preorder`` says the nodes are
+    in it already). Returns False if the tree does not fit :data:`NODE` (too many nodes)."""
     n = left.shape[0]
     if n >= 1 << (31 - FEATURE_BITS):
         return False
     new = np.empty(n, dtype=np.int64)  # preorder index of each sklearn node
     order = np.empty(n, dtype=np.int64)
-    stack = np.empty(n + 1, dtype=np.int64)
-    top = 1
+    stack = np.empty(1 if preorder else n + 1, dtype=np.int64)
+    top = 0 if preorder else 1
     stack[0] = 0
     k = 0
+    if preorder:
+        for i in range(n):
+            new[i] = i
+            order[i] = i
     while top > 0:
         top -= 1
         i = stack[top]
@@ -127,27 +133,36 @@ def _fill(left, right, feat, thr, val, nodes, value):
 
 
 def pack(estimators: list) -> PackedTrees:
-    """Pack fitted tree estimators (one per target) into :class:`PackedTrees`."""
-    per_target = []
-    for est in estimators:
+    """Pack fitted tree estimators (one per target) into :class:`PackedTrees`.
+
+    An entry may also be a :class:`fml.models.cart.GrownTree` (the exact builder's arrays,
+    packed without building a sklearn estimator)."""
+    per_target = []  # per target: its trees as (left, right, feature, threshold, leaf value,
+    for est in estimators:  # depth, preorder)
+        if isinstance(est, GrownTree):
+            if est.n_features >= 1 << FEATURE_BITS:
+                raise TypeError(f"cannot pack trees over {est.n_features} features")
+            per_target.append([(est.left, est.right, est.feature, est.threshold, est.value,
+                                est.max_depth, True)])  # fmt: skip
+            continue
         trees = tree_list(est)
         if trees is None or not is_packable(est):
             raise TypeError(f"cannot pack {type(est).__name__}")
         if trees[0].n_features_in_ >= 1 << FEATURE_BITS:
             raise TypeError(f"cannot pack trees over {trees[0].n_features_in_} features")
-        per_target.append(trees)
-    total = sum(t.tree_.node_count for trees in per_target for t in trees)
+        per_target.append([(t.tree_.children_left, t.tree_.children_right, t.tree_.feature,
+                            t.tree_.threshold, _leaf_values(t), t.tree_.max_depth, False)
+                           for t in trees])  # fmt: skip
+    total = sum(len(tr[0]) for trees in per_target for tr in trees)
     value = np.empty(total, dtype=np.float64)
     nodes = np.empty(total, dtype=NODE)
     tree_start, target_start, depths = [0], [0], []
     for trees in per_target:
-        for t in trees:
-            tr = t.tree_
-            a, b = tree_start[-1], tree_start[-1] + tr.node_count
-            if not _fill(tr.children_left, tr.children_right, tr.feature, tr.threshold,
-                         _leaf_values(t), nodes[a:b], value[a:b]):  # fmt: skip
-                raise TypeError(f"cannot pack a tree of {tr.node_count} nodes")
-            depths.append(int(tr.max_depth))
+        for left, right, feat, thr, val, depth, preorder in trees:
+            a, b = tree_start[-1], tree_start[-1] + len(left)
+            if not _fill(left, right, feat, thr, val, nodes[a:b], value[a:b], preorder):
+                raise TypeError(f"cannot pack a tree of {len(left)} nodes")
+            depths.append(int(depth))
             tree_start.append(b)
         target_start.append(target_start[-1] + len(trees))
     return PackedTrees(
