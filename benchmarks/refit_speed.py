@@ -3,14 +3,17 @@
 For 5 targets (CartPole: 4 state dims + reward) and 9 targets (LunarLander: 8 + reward) at
 10k / 50k / 100k rows of random-play data with the faithful model's inputs, times one refit of all
 targets with sklearn sequential, sklearn over 2 threads, and fml's builder (``cart.build_tree``)
-with ``order="strict"`` (the default) on 1 and 2 threads, ``"free"`` (a diagnostic: stop tests
+with ``order="strict"`` (the default) on 1 and 2 threads (sklearn estimators made from the grown
+arrays included; ``grow 1``: the arrays alone, as the agent refits, packing them straight for its
+kernels), ``"free"`` (a diagnostic: stop tests
 within rounding decided by our own rounding) and ``"replay"`` on 1 thread (fresh sorted inputs
 each time). Agreement with sklearn: trees with identical structure, thresholds, counts and values
 (``strict``/``free``), trees identical in every field including impurity (``replay``), and the
 share of identical predictions on perturbed rows (``free``; the others are identical by
 construction).
-Estimates the total refit time of a faithful 100,000-step CartPole run (a refit every 100 steps
-plus one per episode end, ~1,250 refits, cost taken as linear in rows up to 100k).
+Estimates the total refit time of a faithful 100,000-step CartPole run (a refit 100 steps after
+the last one and one per episode end: 1,078 refits in the seed-0 run; cost taken as linear in rows
+up to 100k).
 ``--real-steps N`` adds the rows of an N-step DFM CartPole run (refit=growing, seed 0): real
 trees cost more than random-play ones (see the README).
 Last line: ``refit_speedup_100k=<sklearn sequential / strict 1 thread, 5 targets, 100k rows>``.
@@ -30,7 +33,7 @@ from fml.agents import make_agent
 from fml.envs import make_env
 from fml.experiment.train import prepare, run
 from fml.models import DecomposedForwardModel, ModelConfig
-from fml.models.cart import SortedInputs, build_tree
+from fml.models.cart import SortedInputs, build_tree, grow_tree
 
 
 def random_play(task: str, rows: int) -> tuple[np.ndarray, np.ndarray]:
@@ -72,11 +75,13 @@ def sklearn_fit(X, Y, threads):
         return list(pool.map(one, range(Y.shape[1])))
 
 
-def exact_fit(X, Y, threads, order="strict"):
+def exact_fit(X, Y, threads, order="strict", grow_only=False):
     inputs = SortedInputs()
     inputs.update(X)
 
     def one(j):
+        if grow_only:
+            return grow_tree(inputs, Y[:, j], j, order=order)
         return build_tree(inputs, Y[:, j], j, order=order)
 
     if threads == 1:
@@ -100,6 +105,7 @@ BUILDERS = [  # name, function, threads, order
     ("sk 2thr", sklearn_fit, 2, None),
     ("strict 1", exact_fit, 1, "strict"),
     ("strict 2", exact_fit, 2, "strict"),
+    ("grow 1", lambda X, Y, th, order: exact_fit(X, Y, th, order, grow_only=True), 1, "strict"),
     ("free 1", exact_fit, 1, "free"),
     ("replay 1", exact_fit, 1, "replay"),
 ]
@@ -152,10 +158,10 @@ def main(argv=None) -> int:
             print(f"{task:<16}{k:>8}{n:>8}{cells}{speed:>8.2f}x{strict:>5}/{k:<2}{free:>4}/{k:<2}"
                   f"{replay:>4}/{k:<2}{pred:>10.4f}", flush=True)  # fmt: skip
     if 100_000 in per_size:
-        # refits at 100, 200, ..., 100k rows plus ~250 at episode ends: ~1,250 refits whose cost
-        # grows about linearly with rows: total ~ 1,250 x cost(100k) / 2
-        for name in ("sk seq", "strict 1", "strict 2", "replay 1"):
-            est = 1250 * per_size[100_000][name] / 2 / 60
+        # ~1,080 refits (1,078 in the seed-0 run) spread over 0..100k rows, whose cost grows
+        # about linearly with rows: total ~ 1,080 x cost(100k) / 2
+        for name in ("sk seq", "strict 1", "strict 2", "grow 1", "replay 1"):
+            est = 1080 * per_size[100_000][name] / 2 / 60
             print(
                 f"estimated refit time of a faithful 100k-step CartPole run, {name}: {est:.0f} min"
             )

@@ -23,9 +23,11 @@ What makes it faster is what this workload has and sklearn cannot assume:
 - where the rounding of squared sums (which order-free nodes take in their own order) could
   decide a stop test, sklearn's order is recovered locally (:func:`_recover`) instead;
 - large nodes skip blocks of split positions that a bound shows cannot win
-  (:func:`_scan_blocks`), and the best feature's sorted order is never split.
+  (:func:`_scan_blocks`), and the best feature's sorted order is never split;
+- :func:`grow_tree` returns the node arrays (:class:`GrownTree`), which the model packs for its
+  kernels as they are; :func:`build_tree` wraps them as a sklearn estimator.
 
-What can differ from sklearn, and the knob that removes it, is in :func:`build_tree`.
+What can differ from sklearn, and the knob that removes it, is in :func:`grow_tree`.
 Inputs must be finite (no missing values); the model falls back to sklearn otherwise.
 """
 
@@ -1202,7 +1204,7 @@ class SortedInputs:
 
 
 ORDERS = ("strict", "free", "replay")
-"""How :func:`build_tree` treats sklearn's sample order (see there)."""
+"""How :func:`grow_tree` treats sklearn's sample order (see there)."""
 
 
 @dataclass(frozen=True)
