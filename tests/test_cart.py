@@ -131,6 +131,26 @@ def test_exactness_bound_is_tight_and_safe():
                 assert np.array_equal(np.ldexp(np.cumsum(y[perm]), -e), np.cumsum(ints[perm]))
 
 
+def test_nodes_within_the_sharper_bound_grow_order_free_and_match_sklearn():
+    """Targets k * 2**-30 whose positive part sums to ~2**53.3 units at the root: the root's
+    sums round; most of its children's (~2**52.3: within 2**53 though sum|y| is not) cannot.
+    Only the root and a few nodes below it are replayed (4 here; the old bound, sum|y| below
+    2**52, replayed 12), and the tree is sklearn's."""
+    rng = np.random.default_rng(8)
+    n = 3000
+    X = rng.normal(size=(n, 4)).astype(np.float32)
+    X[:, 3] = rng.integers(0, 2, n)
+    inputs = SortedInputs()
+    inputs.update(X)
+    k = rng.integers(-(2**43), 2**43, size=n)
+    k = np.round(k * (2**53.3 / k[k > 0].sum())).astype(np.int64)
+    assert 2**53 < k[k > 0].sum() < 2**54 and (k % 2 != 0).any()
+    y = np.ldexp(k.astype(np.float64), -30)
+    est = build_tree(inputs, y, 2)
+    assert 1 <= est.fml_replayed_ <= 6
+    assert identical(est, DecisionTreeRegressor(random_state=2).fit(X, y), "close")
+
+
 @pytest.mark.parametrize("task", ["CartPole-v1", "Pendulum-v1", "LunarLander-v3"])
 def test_identical_to_sklearn_on_a_real_run(task):
     res = run(prepare("dfm", task, 1200, 0, {"population": 8, "horizon": 4}), keep_agent=True)
