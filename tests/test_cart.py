@@ -36,6 +36,15 @@ def float32_deltas(rng, n):
     return s.astype(np.float64) - nxt.astype(np.float64)
 
 
+def normal_inputs_with_a_binary_column(rng, n):
+    """Rows of 3 normal float32 columns and a 0/1 one (ties), and their sorted inputs."""
+    X = rng.normal(size=(n, 4)).astype(np.float32)
+    X[:, 3] = rng.integers(0, 2, n)
+    inputs = SortedInputs()
+    inputs.update(X)
+    return X, inputs
+
+
 def test_the_pinned_sklearn_version_is_the_one_installed():
     # The builder replays sklearn's tree-growing rules; a new sklearn may change them. Re-run
     # tests/test_cart.py against the new version, then update SKLEARN_VERSION.
@@ -75,10 +84,7 @@ def test_identical_to_sklearn_on_random_data_with_ties(seed, order):
 def test_order_free_growth_where_sums_are_exact_and_replay_where_they_round():
     rng = np.random.default_rng(5)
     n = 2000
-    X = rng.normal(size=(n, 4)).astype(np.float32)
-    X[:, 3] = rng.integers(0, 2, n)
-    inputs = SortedInputs()
-    inputs.update(X)
+    X, inputs = normal_inputs_with_a_binary_column(rng, n)
     deltas = float32_deltas(rng, n)
     a = build_tree(inputs, deltas, 1)
     assert a.fml_replayed_ == 0 and a.fml_uncertain_ == 0  # every sum exact
@@ -138,10 +144,7 @@ def test_nodes_within_the_sharper_bound_grow_order_free_and_match_sklearn():
     2**52, replayed 12), and the tree is sklearn's."""
     rng = np.random.default_rng(8)
     n = 3000
-    X = rng.normal(size=(n, 4)).astype(np.float32)
-    X[:, 3] = rng.integers(0, 2, n)
-    inputs = SortedInputs()
-    inputs.update(X)
+    X, inputs = normal_inputs_with_a_binary_column(rng, n)
     k = rng.integers(-(2**43), 2**43, size=n)
     k = np.round(k * (2**53.3 / k[k > 0].sum())).astype(np.int64)
     assert 2**53 < k[k > 0].sum() < 2**54 and (k % 2 != 0).any()
