@@ -118,3 +118,22 @@ def test_refits_are_seeded_and_repeatable():
     a, b = fitted(0), fitted(0)
     np.testing.assert_array_equal(a.packed.nodes, b.packed.nodes)
     np.testing.assert_array_equal(a.packed.value, b.packed.value)
+
+
+def test_refits_over_threads_equal_sequential_refits():
+    """The trees of a refit grow in parallel threads from shared sorted inputs: the packed
+    model equals the one-thread model at every refit, as the data grows."""
+    rng = np.random.default_rng(1)
+    s = rng.normal(size=(6001, 3)).astype(np.float32).astype(float)
+    acts = rng.integers(0, 2, size=6000)
+    rewards = list(rng.normal(size=6000))
+    models = [DecomposedForwardModel(3, 1, ModelConfig(fit_threads=t), np.random.default_rng(0))
+              for t in (1, 4)]  # fmt: skip
+    for start in range(0, 6000, 1500):  # four episodes, a refit after each
+        for model in models:
+            _feed(model, s[start : start + 1501], acts[start : start + 1500],
+                  rewards[start : start + 1500])  # fmt: skip
+            model.fit()
+        one, many = (m.packed for m in models)
+        np.testing.assert_array_equal(one.nodes, many.nodes)
+        np.testing.assert_array_equal(one.value, many.value)

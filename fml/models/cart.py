@@ -1164,12 +1164,7 @@ class SortedInputs:
         """What every tree of a refit reads besides :attr:`order`: whether each feature has two
         equal values ``(F,)`` (one without never ties in a node), and ``1/k`` for ``k = 0..n``
         (0 for 0; the scans' cheap estimates)."""
-        n = self.n
-        if self._inv.shape[0] < n + 1:  # grown by doubling, so computed O(log n) times a run
-            cap = max(n + 1, 2 * self._inv.shape[0])
-            self._inv = np.zeros(cap, dtype=np.float64)
-            self._inv[1:] = 1.0 / np.arange(1, cap)
-        return self._has_ties, self._inv[: n + 1]
+        return self._has_ties, self._inv[: self.n + 1]
 
     @property
     def n(self) -> int:
@@ -1195,12 +1190,17 @@ class SortedInputs:
             new = np.arange(n_old, n)
             new_sorted = new[np.argsort(XT[:, n_old:], axis=1, kind="stable")].astype(np.int32)
         order = np.empty((F, n), dtype=np.int32)
-        self._vals = np.empty((F, n), dtype=np.float32)
-        self._has_ties = np.zeros(F, dtype=np.bool_)
-        _merge_orders(XT, old, old_vals, np.ascontiguousarray(new_sorted), order, self._vals,
-                      self._has_ties)  # fmt: skip
-        self.XT = XT
-        self.order = order
+        vals = np.empty((F, n), dtype=np.float32)
+        has_ties = np.zeros(F, dtype=np.bool_)
+        _merge_orders(XT, old, old_vals, np.ascontiguousarray(new_sorted), order, vals,
+                      has_ties)  # fmt: skip
+        inv = self._inv
+        if inv.shape[0] < n + 1:  # grown by doubling, so computed O(log n) times a run
+            cap = max(n + 1, 2 * inv.shape[0])
+            inv = np.zeros(cap, dtype=np.float64)
+            inv[1:] = 1.0 / np.arange(1, cap)
+        # published only once complete: the trees of a refit read them from several threads
+        self.XT, self.order, self._vals, self._has_ties, self._inv = XT, order, vals, has_ties, inv
 
 
 ORDERS = ("strict", "free", "replay")
