@@ -137,8 +137,9 @@ def pack(estimators: list) -> PackedTrees:
 
     An entry may also be a :class:`fml.models.cart.GrownTree` (the exact builder's arrays,
     packed without building a sklearn estimator)."""
-    per_target = []  # per target: its trees as (left, right, feature, threshold, leaf value,
-    for est in estimators:  # depth, preorder)
+    # per target: its trees as (left, right, feature, threshold, leaf value, depth, preorder)
+    per_target = []
+    for est in estimators:
         if isinstance(est, GrownTree):
             if est.n_features >= 1 << FEATURE_BITS:
                 raise TypeError(f"cannot pack trees over {est.n_features} features")
