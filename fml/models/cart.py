@@ -1207,7 +1207,7 @@ ORDERS = ("strict", "free", "replay")
 """How :func:`grow_tree` treats sklearn's sample order (see there)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # (arrays: no field-wise ==)
 class GrownTree:
     """A tree grown by the exact builder as sklearn's node arrays, ``(node_count,)`` each
     (views; nodes in depth-first preorder, as sklearn numbers them).
