@@ -220,9 +220,7 @@ class DecomposedForwardModel:
             self._fitted = [fit_one(j) for j in range(self.n_targets)]
         self._estimators = None
         self.packed = None
-        if self.config.compiled and all(
-            isinstance(f, GrownTree) or trees.is_packable(f) for f in self._fitted
-        ):
+        if self.config.compiled and all(trees.is_packable(f) for f in self._fitted):
             self.packed = trees.pack(self._fitted)
         self.fitted_on = self.n
         self.n_fits += 1

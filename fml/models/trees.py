@@ -68,7 +68,10 @@ def tree_list(estimator) -> list | None:
 
 
 def is_packable(estimator) -> bool:
-    """True for single-output tree regressors/forests and binary tree classifiers."""
+    """True for single-output tree regressors/forests, binary tree classifiers and the exact
+    builder's :class:`~fml.models.cart.GrownTree`."""
+    if isinstance(estimator, GrownTree):
+        return estimator.n_features < 1 << FEATURE_BITS
     trees = tree_list(estimator)
     if trees is None:
         return False
@@ -97,28 +100,28 @@ def _fill(left, right, feat, thr, val, nodes, value, preorder):
     n = left.shape[0]
     if n >= 1 << (31 - FEATURE_BITS):
         return False
-    new = np.empty(n, dtype=np.int64)  # preorder index of each sklearn node
-    order = np.empty(n, dtype=np.int64)
-    stack = np.empty(1 if preorder else n + 1, dtype=np.int64)
-    top = 0 if preorder else 1
-    stack[0] = 0
-    k = 0
-    if preorder:
-        for i in range(n):
-            new[i] = i
-            order[i] = i
-    while top > 0:
-        top -= 1
-        i = stack[top]
-        new[i] = k
-        order[k] = i
-        k += 1
-        if left[i] != -1:
-            stack[top] = right[i]
-            stack[top + 1] = left[i]
-            top += 2
+    if preorder:  # the labels are the preorder indices already
+        new = np.empty(0, dtype=np.int64)
+        order = np.empty(0, dtype=np.int64)
+    else:
+        new = np.empty(n, dtype=np.int64)  # preorder index of each sklearn node
+        order = np.empty(n, dtype=np.int64)
+        stack = np.empty(n + 1, dtype=np.int64)
+        top = 1
+        stack[0] = 0
+        k = 0
+        while top > 0:
+            top -= 1
+            i = stack[top]
+            new[i] = k
+            order[k] = i
+            k += 1
+            if left[i] != -1:
+                stack[top] = right[i]
+                stack[top + 1] = left[i]
+                top += 2
     for k in range(n):
-        i = order[k]
+        i = k if preorder else order[k]
         value[k] = val[i]
         if left[i] == -1:
             nodes[k].threshold = -np.inf
@@ -128,7 +131,8 @@ def _fill(left, right, feat, thr, val, nodes, value, preorder):
             if np.float64(t) > thr[i]:  # rounded up: step down to the float32 below
                 t = np.nextafter(t, np.float32(-np.inf))
             nodes[k].threshold = t
-            nodes[k].link = (new[right[i]] << FEATURE_BITS) | feat[i]
+            r = right[i] if preorder else new[right[i]]
+            nodes[k].link = (r << FEATURE_BITS) | feat[i]
     return True
 
 
