@@ -130,12 +130,34 @@ def _cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def parse_deadline(text: str, now: float | None = None) -> float:
+    """``2h``, ``90m``, ``45s`` from now, or a clock time ``HH:MM`` (today, else tomorrow), as
+    seconds since the epoch."""
+    import re
+
+    now = time.time() if now is None else now
+    m = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([hms])\s*", text)
+    if m:
+        return now + float(m.group(1)) * {"h": 3600, "m": 60, "s": 1}[m.group(2)]
+    m = re.fullmatch(r"\s*(\d{1,2}):(\d{2})\s*", text)
+    if m and int(m.group(1)) < 24 and int(m.group(2)) < 60:
+        t = time.localtime(now)
+        target = time.mktime((t.tm_year, t.tm_mon, t.tm_mday, int(m.group(1)), int(m.group(2)),
+                              0, 0, 0, -1))  # fmt: skip
+        return target if target > now else target + 86400
+    raise ConfigError(f"--deadline: expected e.g. 2h, 90m, 45s or a clock time HH:MM, got {text!r}")
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from fml.experiment.sweep import sweep
+    from fml.experiment.sweep import estimate_sweep, sweep
 
     store = Path(args.store).resolve() if args.store else None
+    if args.estimate:
+        print(estimate_sweep(args.file, store=store, n_jobs=args.n_jobs))
+        return 0
+    deadline = parse_deadline(args.deadline) if args.deadline else None
     report = sweep(args.file, store=store, n_jobs=args.n_jobs, scheduler=args.scheduler,
-                   progress=not args.quiet)  # fmt: skip
+                   progress=not args.quiet, deadline=deadline)  # fmt: skip
     print(report.summary())
     return 0 if report.ok else 1
 
@@ -186,6 +208,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--n-jobs", type=int, help="local worker processes (default: all cores)")
     w.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
+    w.add_argument("--estimate", action="store_true",
+                   help="print the estimated cost per cell and in total; run nothing")  # fmt: skip
+    w.add_argument("--deadline", help="start no run that cannot end by then: 2h, 90m or HH:MM")
     w.set_defaults(func=_cmd_sweep)
     st = sub.add_parser("store", help="list the runs in a results store")
     st.add_argument("dir", nargs="?", help="results folder (default: results/)")

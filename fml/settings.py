@@ -10,7 +10,9 @@ from __future__ import annotations
 import ast
 import dataclasses
 import difflib
+import hashlib
 import inspect
+import json
 import textwrap
 import types
 import typing
@@ -21,6 +23,21 @@ from typing import Any, TypeVar
 import yaml
 
 C = TypeVar("C")
+
+IDENTITY = "identity"
+"""Key of a dataclass field's metadata saying how the field enters a run's identity."""
+
+
+def implementation(default: Any) -> Any:
+    """A field that changes how a result is computed, never the result (a builder, a kernel, a
+    thread count): it is left out of a run's identity (:func:`identity`)."""
+    return dataclasses.field(default=default, metadata={IDENTITY: "never"})
+
+
+def added(default: Any) -> Any:
+    """A result-affecting field added after runs were stored: it enters a run's identity only
+    when it differs from ``default``, so runs stored before it existed keep their identity."""
+    return dataclasses.field(default=default, metadata={IDENTITY: "unless_default"})
 
 
 class ConfigError(ValueError):
@@ -186,3 +203,45 @@ def as_dict(config: Any) -> dict[str, Any]:
             v = list(v)
         out[f.name] = v
     return out
+
+
+def _default_of(f: dataclasses.Field) -> Any:
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
+        return f.default_factory()  # type: ignore[misc]
+    return dataclasses.MISSING
+
+
+def _plain(v: Any) -> Any:
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        return identity(v)
+    if isinstance(v, tuple | list):
+        return [_plain(x) for x in v]
+    if isinstance(v, Mapping):
+        return {str(k): _plain(x) for k, x in v.items()}
+    return v
+
+
+def identity(config: Any) -> dict[str, Any]:
+    """The result-affecting content of a dataclass config, as a plain dict.
+
+    Every field enters by name and value (nested configs recursively), except fields declared
+    with :func:`implementation` (never) and with :func:`added` (only when not at their default).
+    """
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(config):
+        rule = f.metadata.get(IDENTITY, "always")
+        v = getattr(config, f.name)
+        if rule == "never":
+            continue
+        if rule == "unless_default" and v == _default_of(f):
+            continue
+        out[f.name] = _plain(v)
+    return out
+
+
+def digest(payload: Mapping[str, Any], length: int = 16) -> str:
+    """A short, stable hash of a JSON-able mapping (keys sorted)."""
+    blob = json.dumps(payload, sort_keys=True, default=str).encode()
+    return hashlib.sha256(blob).hexdigest()[:length]

@@ -1,6 +1,6 @@
 """Start a Dask LocalCluster and run a sweep file on it through the CLI (``--scheduler``).
 
-    python tools/local_cluster_sweep.py FILE STORE
+python tools/local_cluster_sweep.py FILE STORE
 """
 
 import subprocess

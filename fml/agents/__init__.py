@@ -68,7 +68,15 @@ def _register_builtin() -> None:
     from fml.agents.cem import CEMAgent, CEMAgentConfig
     from fml.agents.naf import NAFAgent, NAFConfig
     from fml.agents.sarsa import SarsaAgent, SarsaConfig
-    from fml.agents.sb3 import DQNConfig, PPOConfig, SACConfig, make_dqn, make_ppo, make_sac
+    from fml.agents.sb3 import (
+        DQNConfig,
+        PPOConfig,
+        SACConfig,
+        identity_of,
+        make_dqn,
+        make_ppo,
+        make_sac,
+    )
 
     AGENTS.register("dqn", make_dqn, DQNConfig,
                     "DQN (stable-baselines3) configured like the original, Boltzmann exploration",
@@ -83,11 +91,11 @@ def _register_builtin() -> None:
                     "normalized advantage functions (torch), continuous Q-learning",
                     spaces=("box",))  # fmt: skip
     AGENTS.register("ppo", make_ppo, PPOConfig,
-                    "PPO (stable-baselines3), per-task hyperparameters in params/agents/ppo.yaml",
-                    spaces=("discrete", "box"))  # fmt: skip
+                    "PPO (stable-baselines3), per-task hyperparameters in fml/data/agents/ppo.yaml",
+                    spaces=("discrete", "box"), identity=identity_of("ppo"))  # fmt: skip
     AGENTS.register("sac", make_sac, SACConfig,
-                    "SAC (stable-baselines3), per-task hyperparameters in params/agents/sac.yaml",
-                    spaces=("box",))  # fmt: skip
+                    "SAC (stable-baselines3), per-task hyperparameters in fml/data/agents/sac.yaml",
+                    spaces=("box",), identity=identity_of("sac"))  # fmt: skip
 
 
 _register_builtin()

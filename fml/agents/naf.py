@@ -19,6 +19,7 @@ import numpy as np
 
 from fml.agents.base import StepAgent
 from fml.agents.torch_utils import mlp, setup_torch
+from fml.settings import implementation
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ class NAFConfig:
     """Ornstein-Uhlenbeck time step (keras-rl's default: slowly varying noise)."""
     reward_scale: float = 0.01
     """Rewards are multiplied by this for training (the original: 1/100)."""
-    torch_threads: int = 1
+    torch_threads: int = implementation(1)
     """CPU threads for torch."""
 
     def __post_init__(self) -> None:

@@ -15,6 +15,7 @@ import numpy as np
 
 from fml.agents.base import StepAgent
 from fml.agents.torch_utils import boltzmann, mlp, setup_torch
+from fml.settings import implementation
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,7 @@ class SarsaConfig:
     """Temperature of the Boltzmann (softmax) exploration policy."""
     warmup_steps: int = 10
     """Steps before the first update."""
-    torch_threads: int = 1
+    torch_threads: int = implementation(1)
     """CPU threads for torch."""
 
     def __post_init__(self) -> None:

@@ -6,7 +6,7 @@
   error and no gradient clipping (SB3's epsilon-greedy, plain targets, Huber loss and clipping
   are options).
 - ``ppo``, ``sac``: today's references. Their per-task hyperparameters live in
-  ``params/agents/{ppo,sac}.yaml`` (rl-zoo style), not in code; a field set explicitly wins.
+  ``fml/data/agents/{ppo,sac}.yaml`` (rl-zoo style), not in code; a field set explicitly wins.
 
 Training runs through the recorder wrapper like every agent; a rollout-based agent that would
 overshoot the budget is stopped exactly at it by the wrapper.
@@ -23,7 +23,8 @@ import numpy as np
 import yaml
 
 from fml.agents.torch_utils import setup_torch
-from fml.paths import PARAMS_DIR
+from fml.paths import DATA_DIR
+from fml.settings import implementation
 
 
 class _SB3Agent:
@@ -81,7 +82,7 @@ class DQNConfig:
     """Epsilon-greedy: share of training over which epsilon decays."""
     exploration_final_eps: float = 0.05
     """Epsilon-greedy: final epsilon."""
-    torch_threads: int = 1
+    torch_threads: int = implementation(1)
     """CPU threads for torch."""
 
     def __post_init__(self) -> None:
@@ -169,8 +170,8 @@ def make_dqn(env: gym.Env, rng: np.random.Generator, config: DQNConfig) -> _SB3A
 # -- PPO and SAC: hyperparameters from params files -------------------------------------------------
 @cache
 def zoo(algo: str) -> dict[str, dict]:
-    """Per-task hyperparameters of ``algo`` from ``params/agents/<algo>.yaml``."""
-    path = PARAMS_DIR / "agents" / f"{algo}.yaml"
+    """Per-task hyperparameters of ``algo`` from ``fml/data/agents/<algo>.yaml`` (package data)."""
+    path = DATA_DIR / "agents" / f"{algo}.yaml"
     return yaml.safe_load(path.read_text()) or {}
 
 
@@ -190,7 +191,7 @@ def _resolve(algo: str, task: str, config: Any) -> dict[str, Any]:
             out[f.name] = v
     unknown = set(base) - {f.name for f in fields(config)}
     if unknown:
-        raise ValueError(f"params/agents/{algo}.yaml [{task}]: unknown keys {sorted(unknown)}")
+        raise ValueError(f"fml/data/agents/{algo}.yaml [{task}]: unknown keys {sorted(unknown)}")
     if "net_arch" in out:
         out["policy_kwargs"] = {"net_arch": list(out.pop("net_arch"))}
     return out
@@ -198,7 +199,7 @@ def _resolve(algo: str, task: str, config: Any) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class PPOConfig:
-    """PPO hyperparameters; None: from ``params/agents/ppo.yaml`` for the task, else SB3's."""
+    """PPO hyperparameters; None: from ``fml/data/agents/ppo.yaml`` for the task, else SB3's."""
 
     n_steps: int | None = None
     """Rollout length per update."""
@@ -222,13 +223,13 @@ class PPOConfig:
     """Resample the SDE noise every n steps."""
     net_arch: tuple[int, ...] | None = None
     """Hidden layers of policy and value networks."""
-    torch_threads: int = 1
+    torch_threads: int = implementation(1)
     """CPU threads for torch."""
 
 
 @dataclass(frozen=True)
 class SACConfig:
-    """SAC hyperparameters; None: from ``params/agents/sac.yaml`` for the task, else SB3's."""
+    """SAC hyperparameters; None: from ``fml/data/agents/sac.yaml`` for the task, else SB3's."""
 
     learning_rate: float | None = None
     """Adam learning rate."""
@@ -246,7 +247,7 @@ class SACConfig:
     """Steps between updates."""
     net_arch: tuple[int, ...] | None = None
     """Hidden layers of actor and critics."""
-    torch_threads: int = 1
+    torch_threads: int = implementation(1)
     """CPU threads for torch."""
 
 
@@ -268,3 +269,12 @@ def make_sac(env: gym.Env, rng: np.random.Generator, config: SACConfig) -> _SB3A
     seed = setup_torch(rng, config.torch_threads)
     kwargs = _resolve("sac", _task(env), config)
     return _SB3Agent(env, SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **kwargs))
+
+
+def identity_of(algo: str):
+    """The run-identity hook of ``algo``: its hyperparameters as resolved for the task."""
+
+    def hook(config: Any, task: str) -> dict[str, Any]:
+        return _resolve(algo, task, config)
+
+    return hook

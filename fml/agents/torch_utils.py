@@ -2,18 +2,52 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
 
 
+def check_portable_cpu() -> None:
+    """Raise unless torch runs on the portable CPU paths that :data:`fml.PORTABLE_CPU` pins.
+
+    The pin works through environment variables that torch reads when it first dispatches; a
+    process that used torch before importing ``fml`` may have chosen its kernels already.
+    """
+    import torch
+
+    import fml
+
+    if not fml.CPU_PINNED:
+        return
+    torch.backends.mkldnn.enabled = False
+    cap = torch.backends.cpu.get_cpu_capability()
+    if cap == "AVX2":
+        return
+    if cap == "DEFAULT":  # a CPU without AVX2: torch fell back; results will differ from others
+        warnings.warn(
+            "this CPU has no AVX2: the torch baselines run on torch's default kernels here and "
+            "their episodes will differ from runs made on AVX2 machines",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+        return
+    raise RuntimeError(
+        f"torch is dispatching to {cap} kernels, not the portable ones fml pins "
+        f"({fml.PORTABLE_CPU}): import fml before torch (or set those variables before "
+        "python starts), so that runs give the same episodes on every machine"
+    )
+
+
 def setup_torch(rng: np.random.Generator, threads: int) -> int:
-    """Seed torch from ``rng``, fix its CPU thread count, ask for deterministic kernels.
+    """Seed torch from ``rng``, fix its CPU thread count, ask for deterministic kernels on the
+    portable CPU paths (:func:`check_portable_cpu`).
 
     Returns the seed given to torch (also usable for stable-baselines3).
     """
     import torch
 
+    check_portable_cpu()
     seed = int(rng.integers(0, 2**31 - 1))
     torch.manual_seed(seed)
     if threads > 0:

@@ -6,7 +6,7 @@ A sweep file::
     agents:                               # agent -> overrides, or a list of override sets
       random: {}
       dfm: [{horizon: 20}, {horizon: 40}]
-    seeds: [0, 1, 2]
+    seeds: [0, 1, 2]                      # or per agent: {default: [0, 1, 2], sac: [0]}
     steps: 5000
     # optional:
     name: my-sweep
@@ -20,8 +20,6 @@ Every error names the file and the key, and says what is accepted.
 
 from __future__ import annotations
 
-import hashlib
-import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +29,7 @@ import yaml
 
 from fml.agents import AGENTS, space_kind
 from fml.envs import UnknownTaskError, check_task, make_env
+from fml.experiment.identity import run_hash, run_id, run_identity
 from fml.paths import PROJECT_ROOT, RESULTS_DIR
 from fml.registry import UnknownNameError
 from fml.settings import ConfigError, as_dict, unknown_key_error
@@ -38,7 +37,7 @@ from fml.settings import ConfigError, as_dict, unknown_key_error
 SWEEP_KEYS = {
     "tasks": "list of task names",
     "agents": "mapping of agent name to overrides (a mapping, or a list of mappings)",
-    "seeds": "list of non-negative integers",
+    "seeds": "list of non-negative integers, or a mapping of agent name (or 'default') to one",
     "steps": "positive integer step budget per run",
     "name": "label of the sweep",
     "store": "results folder",
@@ -65,20 +64,18 @@ class RunRequest:
     """Run seed."""
     steps: int
     """Step budget."""
+    identity: dict = field(default_factory=dict)
+    """The run's canonical identity payload (:mod:`fml.experiment.identity`)."""
 
     @property
     def config_hash(self) -> str:
-        """Hash of everything that defines the run except the seed."""
-        payload = {"task": self.task, "agent": self.agent, "config": self.config,
-                   "steps": self.steps}  # fmt: skip
-        blob = json.dumps(payload, sort_keys=True, default=str).encode()
-        return hashlib.sha256(blob).hexdigest()[:16]
+        """Hash of the identity: what decides the run's results, except the seed."""
+        return run_hash(self.identity)
 
     @property
     def run_id(self) -> str:
-        """File-name-safe identity: task, agent, config hash, seed."""
-        task = self.task.replace("/", "-")
-        return f"{task}__{self.agent}__{self.config_hash}__s{self.seed}"
+        """File-name-safe identity: task, agent, hash, seed."""
+        return run_id(self.task, self.agent, self.config_hash, self.seed)
 
 
 @dataclass(frozen=True)
@@ -103,6 +100,28 @@ class SweepConfig:
 
 def _err(where: str, key: str, msg: str) -> ConfigError:
     return ConfigError(f"{where}: {key}: {msg}")
+
+
+def _seed_list(where: str, key: str, seeds: Any) -> list[int]:
+    if (
+        not isinstance(seeds, list)
+        or not seeds
+        or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
+    ):
+        raise _err(where, key, f"expected a list of non-negative integers, got {seeds!r}")
+    if len(set(seeds)) != len(seeds):
+        raise _err(where, key, f"repeated seeds in {seeds!r}")
+    return list(seeds)
+
+
+def _seeds(where: str, seeds: Any) -> dict[str, list[int]]:
+    """``seeds`` as ``{"default": [...], agent: [...]}`` (a plain list is everyone's)."""
+    if not isinstance(seeds, Mapping):
+        return {"default": _seed_list(where, "seeds", seeds)}
+    out = {str(k): _seed_list(where, f"seeds.{k}", v) for k, v in seeds.items()}
+    if "default" not in out:
+        raise _err(where, "seeds", "a mapping of seeds needs a 'default' list")
+    return out
 
 
 def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> SweepConfig:
@@ -137,16 +156,7 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
         except UnknownTaskError as exc:
             raise _err(where, "tasks", str(exc)) from None
 
-    seeds = data["seeds"]
-    if (
-        not isinstance(seeds, list)
-        or not seeds
-        or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
-    ):
-        raise _err(where, "seeds", f"expected {SWEEP_KEYS['seeds']}, got {seeds!r}")
-    if len(set(seeds)) != len(seeds):
-        raise _err(where, "seeds", f"repeated seeds in {seeds!r}")
-
+    seeds_by_agent = _seeds(where, data["seeds"])
     steps = data["steps"]
     if isinstance(steps, bool) or not isinstance(steps, int) or steps <= 0:
         raise _err(where, "steps", f"expected {SWEEP_KEYS['steps']}, got {steps!r}")
@@ -172,6 +182,11 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
         kinds[t] = space_kind(env.action_space)
         env.close()
 
+    for name in seeds_by_agent:
+        if name != "default" and name not in agents:
+            raise _err(
+                where, f"seeds.{name}", f"not an agent of this sweep; agents: {list(agents)}"
+            )
     runs: list[RunRequest] = []
     skipped: list[str] = []
     for name, variants in agents.items():
@@ -197,8 +212,9 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
                         raise _err(where, key, f"agent {name!r} cannot act in {t} ({kinds[t]})")
                     skipped.append(f"{name} on {t} ({kinds[t]} actions)")
                     continue
-                for s in seeds:
-                    runs.append(RunRequest(t, name, dict(params), as_dict(config), s, steps))
+                ident = run_identity(t, name, config, steps)
+                for s in seeds_by_agent.get(name, seeds_by_agent["default"]):
+                    runs.append(RunRequest(t, name, dict(params), as_dict(config), s, steps, ident))
     store = Path(data.get("store") or RESULTS_DIR)
     if not store.is_absolute():
         store = PROJECT_ROOT / store

@@ -28,6 +28,32 @@ def package_versions() -> dict[str, str]:
 
 
 @cache
+def lock_hash() -> str:
+    """SHA-256 (16 hex digits) of the project's ``environment.lock``, or ``unknown``."""
+    import hashlib
+
+    try:
+        return hashlib.sha256((PROJECT_ROOT / "environment.lock").read_bytes()).hexdigest()[:16]
+    except OSError:
+        return "unknown"
+
+
+def cpu_line() -> str:
+    """The CPU model and core count, for benchmark reports and stored runs."""
+    import os
+
+    model = platform.processor() or platform.machine()
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model}, {os.cpu_count()} cores"
+
+
+@cache
 def git_commit() -> str:
     """The project's git commit (with ``-dirty`` if the tree has changes), or ``unknown``."""
     try:

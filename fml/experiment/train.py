@@ -20,6 +20,7 @@ import pandas as pd
 
 from fml.agents import AGENTS, check_agent_for, make_agent
 from fml.envs import check_task, make_env
+from fml.experiment.identity import run_hash, run_id, run_identity
 from fml.experiment.recorder import BudgetExhausted, EpisodeRecorder, TrajectoryRecorder
 from fml.settings import ConfigError, as_dict
 
@@ -53,14 +54,28 @@ class RunSpec:
     config: Any
     """The agent's frozen config, overrides applied."""
 
+    @property
+    def identity(self) -> dict[str, Any]:
+        """The run's canonical identity payload (:mod:`fml.experiment.identity`)."""
+        return run_identity(self.task, self.agent, self.config, self.steps)
+
+    @property
+    def run_id(self) -> str:
+        """``<task>__<agent>__<hash>__s<seed>``, as the results store names the run."""
+        return run_id(self.task, self.agent, run_hash(self.identity), self.seed)
+
     def as_dict(self) -> dict[str, Any]:
         cfg = self.config
+        ident = self.identity
         return {
             "task": self.task,
             "agent": self.agent,
             "steps": self.steps,
             "seed": self.seed,
             "config": as_dict(cfg) if hasattr(cfg, "__dataclass_fields__") else cfg,
+            "identity": ident,
+            "config_hash": run_hash(ident),
+            "run_id": self.run_id,
         }
 
 

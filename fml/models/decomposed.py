@@ -36,6 +36,7 @@ from sklearn.tree import DecisionTreeClassifier
 from fml.models import trees
 from fml.models.cart import GrownTree, SortedInputs, grow_tree
 from fml.models.regressors import REGRESSORS, make_regressor
+from fml.settings import implementation
 from fml.types import History, Rollout
 
 
@@ -53,18 +54,18 @@ class ModelConfig:
     """Keyword arguments for the regressor's constructor (sklearn defaults when empty)."""
     termination: Literal["reward_zero", "learned", "none"] = "reward_zero"
     """How episode ends are modelled: the original's zero reward, a learned classifier, or not."""
-    tree_builder: Literal["exact", "replay", "sklearn"] = "exact"
+    tree_builder: Literal["exact", "replay", "sklearn"] = implementation("exact")
     """How default decision trees are grown: by fml's builder (:mod:`fml.models.cart`), sharing
     sorted inputs between targets and refits, or by scikit-learn itself. ``exact``: sklearn's
     trees (structure, thresholds, values, so predictions) bit for bit; ``replay``: every node
     field too (impurity included), slower (``cart.build_tree``'s ``order`` strict/replay). Other
     regressors use their own ``fit``."""
-    compiled: bool = True
+    compiled: bool = implementation(True)
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
-    rollout_threads: int = 1
+    rollout_threads: int = implementation(1)
     """Threads for the compiled rollout (blocks of plans in parallel; 0: all cores). Results do
     not depend on it; 1 suits sweeps that already run one process per core."""
-    fit_threads: int = 0
+    fit_threads: int = implementation(0)
     """Threads fitting the per-target regressors in parallel (sklearn releases the GIL); 0: one
     per core, at most one per target. Results do not depend on it."""
 

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Run the paper-scale sweep from its own git worktree, at a tagged commit, with its own venv, so
+# that work in progress, a relock or `make clean` in the development checkout never touches it.
+# Finished runs land in THIS checkout's results/paper/ (tracked in git): commit them from here.
+#
+#   bash tools/paper_sweep.sh [TAG] [SWEEP_FILE] [CORES] [DEADLINE]
+#   e.g. bash tools/paper_sweep.sh paper-v1 params/sweeps/paper.yaml 1 18:20
+#
+# TAG: the commit the runs are made from (default: the newest tag paper-v*). CORES: a taskset
+# core list, one run per core (default 1: the second core, leaving core 0 for development).
+# DEADLINE: no run starts that would not end by then (2h, 90m or HH:MM; default: none).
+set -euo pipefail
+top=$(git rev-parse --show-toplevel)
+tag=${1:-$(git -C "$top" tag --list 'paper-v*' --sort=-v:refname | head -1)}
+sweep=${2:-params/sweeps/paper.yaml}
+cores=${3:-1}
+deadline=${4:-}
+[ -n "$tag" ] || { echo "no paper-v* tag: tag the commit to run from first" >&2; exit 2; }
+wt="$top/../fml-$tag"
+if [ ! -d "$wt" ]; then
+  git -C "$top" worktree add --detach "$wt" "$tag"
+fi
+[ "$(git -C "$wt" rev-parse HEAD)" = "$(git -C "$top" rev-parse "$tag^{commit}")" ] \
+  || { echo "$wt is not at $tag" >&2; exit 2; }
+make -C "$wt" venv
+n=$(echo "$cores" | tr ',' '\n' | wc -l)
+args=(sweep "$sweep" --store "$top/results/paper" --n-jobs "$n" --quiet)
+[ -n "$deadline" ] && args+=(--deadline "$deadline")
+cd "$wt"
+echo "paper sweep: $sweep from $tag ($(git rev-parse --short HEAD)) on cores $cores into $top/results/paper"
+exec taskset -c "$cores" nice -n 5 .venv/bin/python -m fml "${args[@]}"
