@@ -40,6 +40,37 @@ class History:
     def memory(self) -> int:
         return int(self.obs.shape[1])
 
+    @classmethod
+    def at(cls, obs: np.ndarray, actions: np.ndarray, t: int, memory: int) -> History:
+        """The window at step ``t`` of one episode, batch 1: its observations ``obs (T+1,
+        obs_dim)`` and actions ``actions (T, act_dim)``.
+
+        The one padding rule of the package: before the episode's start, the missing past
+        states are the episode's first state and the missing past actions the all-zero action.
+        """
+        idx = np.arange(t - memory + 1, t + 1)
+        o = np.asarray(obs, dtype=np.float64)[np.clip(idx, 0, None)]
+        act_idx = np.arange(t - memory + 1, t)
+        a = np.asarray(actions, dtype=np.float64).reshape(-1, actions.shape[-1])
+        picked = a[np.clip(act_idx, 0, None)] if len(a) else np.zeros((len(act_idx), a.shape[1]))
+        a = np.where((act_idx >= 0)[:, None], picked, 0.0).reshape(memory - 1, a.shape[1])
+        return cls(o[None], a[None])
+
+    @classmethod
+    def start(cls, first_obs: np.ndarray, memory: int, act_dim: int) -> History:
+        """The window at an episode's first step, batch 1 (see :meth:`at`)."""
+        first = np.asarray(first_obs, dtype=np.float64).reshape(1, -1)
+        return cls.at(first, np.zeros((0, act_dim)), 0, memory)
+
+    def slide(self, action: np.ndarray, next_obs: np.ndarray) -> History:
+        """The window one step later: ``action (batch, act_dim)`` taken, ``next_obs (batch,
+        obs_dim)`` seen."""
+        obs = np.concatenate([self.obs[:, 1:], np.asarray(next_obs, np.float64)[:, None]], axis=1)
+        if self.memory == 1:
+            return History(obs, self.act)
+        act = np.concatenate([self.act[:, 1:], np.asarray(action, np.float64)[:, None]], axis=1)
+        return History(obs, act)
+
     def repeat(self, n: int) -> History:
         """Broadcast a batch of one to ``n`` identical rows."""
         if self.batch == n:
@@ -154,13 +185,21 @@ class Agent(Protocol):
 
     An agent is built around one environment (``env``) and a seed. ``learn`` interacts with that
     environment for exactly ``total_timesteps`` steps (the training protocol records episodes
-    through a wrapper on ``env``); ``predict`` maps one observation to one action.
+    through a wrapper on ``env``); ``predict`` acts without learning, with stable-baselines3's
+    contract (batched over environments; ``state`` carries what acting needs between calls and
+    is reset where ``episode_start`` is true), so SB3's ``evaluate_policy`` works on any agent.
+    ``ignores_observations`` marks agents whose actions do not depend on what they see (random).
     """
 
     env: Any
+    ignores_observations: bool
 
-    def learn(
-        self, total_timesteps: int, callback: Any = None, progress_bar: bool = False
-    ) -> Any: ...
+    def learn(self, total_timesteps: int, callback: Any = None) -> Any: ...
 
-    def predict(self, observation: np.ndarray, deterministic: bool = True) -> tuple[Any, Any]: ...
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[Any, Any]: ...

@@ -5,9 +5,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fml.agents import AGENTS, make_agent
+from fml.agents import AGENTS
 from fml.envs import make_env
 from fml.experiment import train
+from fml.experiment.train import prepare, run
 from fml.types import Agent
 
 # small settings that keep every agent's contract run to seconds
@@ -15,6 +16,13 @@ TINY = {
     "dfm": {"population": 10, "horizon": 5},
     "sac": {"net_arch": [32, 32], "batch_size": 32, "learning_starts": 100},
 }
+
+
+SAME_ACTION_AT_THIS_BUDGET = {
+    "cem": "its mean weights are zero until the first update (after 2,000 warm-up steps)",
+    "sarsa": "after 450 steps its greedy action is the same over the probe observations",
+}
+"""Agents whose actions do not yet depend on the observation after the contract's short run."""
 
 
 def _tasks(entry):
@@ -39,17 +47,114 @@ def test_agent_contract(agent, task):
     assert set(a["agent"]) == {agent} and set(a["task"]) == {task}
 
 
+def _trained(agent, task, steps=450, callback=None, params=None):
+    params = TINY.get(agent, {}) if params is None else params
+    return run(prepare(agent, task, steps, 3, params), keep_agent=True, callback=callback)
+
+
+def _probe_observations(task, n=24):
+    """Observations from random play plus a few far from it."""
+    env = make_env(task, seed=11)
+    obs, _ = env.reset(seed=11)
+    out = [obs]
+    rng = np.random.default_rng(0)
+    while len(out) < n:
+        obs, _, term, trunc, _ = env.step(env.action_space.sample())
+        out.append(obs)
+        if term or trunc:
+            obs, _ = env.reset()
+    out = np.asarray(out, dtype=np.float64)
+    out[-8:] = rng.normal(0, 3.0, size=out[-8:].shape)
+    return out
+
+
 @pytest.mark.parametrize("agent, task", CASES)
-def test_agent_protocol_and_predict(agent, task):
-    env = make_env(task, seed=0)
-    model = make_agent(agent, env, 0, TINY.get(agent, {}))
-    assert isinstance(model, Agent)
-    env.reset(seed=0)
-    model.learn(120)
-    obs, _ = env.reset(seed=1)
-    action, _ = model.predict(obs, deterministic=True)
-    assert env.action_space.contains(
-        np.asarray(action, dtype=env.action_space.dtype)
-        if isinstance(env.action_space, gym.spaces.Box)
-        else action
-    )
+def test_evaluate_policy_works_on_every_agent(agent, task):
+    """SB3's evaluate_policy drives predict (batched, with state and episode starts)."""
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    trained = _trained(agent, task).agent
+    assert isinstance(trained, Agent)
+    venv = DummyVecEnv([lambda: make_env(task, seed=5), lambda: make_env(task, seed=6)])
+    returns, lengths = evaluate_policy(trained, venv, n_eval_episodes=2, deterministic=True,
+                                       return_episode_rewards=True, warn=False)  # fmt: skip
+    assert len(returns) == 2 and np.all(np.isfinite(returns)) and min(lengths) >= 1
+
+
+@pytest.mark.parametrize("agent, task", CASES)
+def test_predict_is_reproducible_and_reads_the_observation(agent, task):
+    # the faithful DFM agent: a tiny planner's scores tie, so its argmax ignores the state
+    trained = _trained(agent, task, params={} if agent == "dfm" else None).agent
+    env = make_env(task)
+    obs = _probe_observations(task)
+    start = np.ones(1, bool)
+    state = trained.acting_state(1, seed=7) if hasattr(trained, "acting_state") else None
+    for o in obs[:3]:
+        a1, s1 = trained.predict(o[None], state, start, deterministic=True)
+        a2, _ = trained.predict(o[None], state, start, deterministic=True)
+        np.testing.assert_array_equal(a1, a2)  # same state, same observation: same action
+        assert env.action_space.contains(a1[0].astype(env.action_space.dtype)
+                                         if isinstance(env.action_space, gym.spaces.Box)
+                                         else int(a1[0]))  # fmt: skip
+    if trained.ignores_observations or agent in SAME_ACTION_AT_THIS_BUDGET:
+        return
+    # some pair of observations gives different actions (greedy, or sampled from one state:
+    # a barely trained Q-network's argmax may be the same everywhere, its probabilities are not)
+    for det in (True, False):
+        acts = [np.asarray(trained.predict(o[None], state, start, deterministic=det)[0])
+                for o in obs]  # fmt: skip
+        if any(not np.array_equal(acts[0], a) for a in acts[1:]):
+            return
+    raise AssertionError(f"{agent}: the same action for every observation")
+
+
+def _interleaving_callback(agent_name, probe):
+    """A callback that calls predict (stochastic and deterministic) every 7 steps."""
+    if AGENTS.get(agent_name).factory.__module__.endswith("sb3"):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class Probe(BaseCallback):
+            def _on_step(self):
+                if self.num_timesteps % 7 == 0:
+                    wrapper.predict(probe, deterministic=False)
+                    wrapper.predict(probe, deterministic=True)
+                return True
+
+        holder = {}
+
+        class Wrapper:
+            def predict(self, *a, **k):
+                return holder["agent"].predict(*a, **k)
+
+        wrapper = Wrapper()
+        return Probe(), holder
+
+    holder = {}
+
+    def cb(agent, step):
+        if step % 7 == 0:
+            agent.predict(probe, deterministic=False)
+            agent.predict(probe, deterministic=True)
+        return True
+
+    return cb, holder
+
+
+@pytest.mark.parametrize("agent, task", CASES)
+def test_predict_calls_leave_training_untouched(agent, task, monkeypatch):
+    plain = _trained(agent, task, steps=300).episodes
+    probe = _probe_observations(task, 2)[1]
+    cb, holder = _interleaving_callback(agent, probe)
+    if holder is not None and AGENTS.get(agent).factory.__module__.endswith("sb3"):
+        import fml.agents.sb3 as sb3
+
+        original = sb3._SB3Agent.__init__
+
+        def keep(self, env, model):
+            original(self, env, model)
+            holder["agent"] = self
+
+        monkeypatch.setattr(sb3._SB3Agent, "__init__", keep)
+    probed = _trained(agent, task, steps=300, callback=cb).episodes
+    pd.testing.assert_frame_equal(plain, probed)

@@ -1,6 +1,5 @@
 """The DFM agent: configuration, exposure of plans, learning, determinism."""
 
-import numpy as np
 import pandas as pd
 import pytest
 
@@ -75,4 +74,3 @@ def test_faithful_agent_learns_cartpole_within_5000_steps():
     rand = train("random", "CartPole-v1", 5000, seed=0)["return"].mean()
     assert last5 >= 150, last5
     assert rand < 40
-    assert np.isfinite(last5)

@@ -72,9 +72,11 @@ def test_shape_bounds_budget_determinism(name, space):
                 assert np.all(a >= spec.low) and np.all(a <= spec.high)
     for p, q in zip(*results, strict=True):  # seeded determinism
         np.testing.assert_array_equal(p.actions, q.actions)
-    planner, _ = make(name, spec, budget=budget, horizon=10)
-    other = planner.plan(Counting(), HIST, np.random.default_rng(12)).actions
-    assert not np.array_equal(other, results[0][0].actions) or spec.discrete
+    others = []  # another seed gives another plan (a few seeds: two plans may agree by chance)
+    for seed in range(12, 16):
+        planner, _ = make(name, spec, budget=budget, horizon=10)
+        others.append(planner.plan(Counting(), HIST, np.random.default_rng(seed)).actions)
+    assert any(not np.array_equal(o, results[0][0].actions) for o in others)
 
 
 @pytest.mark.parametrize("name, space", CASES)

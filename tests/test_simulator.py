@@ -53,4 +53,5 @@ def test_evaluate_planner_on_the_true_simulator():
         "CartPole-v1", "random_shooting", budget=400, episodes=1, params={"horizon": 20}
     )
     assert res["mean_return"] > 100  # random shooting on the true model balances a while
-    assert res["model_steps_per_decision"] == 400 and res["ms_per_decision"] > 0
+    assert res["model_steps_per_decision"] == 400
+    assert np.isfinite(res["ms_per_decision"]) and res["ms_per_decision"] >= 0

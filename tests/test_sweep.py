@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -165,4 +166,5 @@ def test_store_command_prints_table2_with_wall_times(tmp_path, capsys):
     row = next(line for line in out.splitlines() if line.startswith("| CartPole-v1 | random |"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[2] == "2"  # two runs pooled
-    assert float(cells[-1]) > 0  # mean wall seconds
+    wall = float(cells[-1])  # mean wall seconds: present, finite, non-negative (any machine)
+    assert np.isfinite(wall) and wall >= 0

@@ -82,7 +82,7 @@ def test_cli_train_writes_episodes_and_run_json(tmp_path):
     meta = json.loads((out / "run.json").read_text())
     assert meta["seed"] == 2 and meta["steps"] == 300 and meta["task"] == "CartPole-v1"
     assert "numpy" in meta["package_versions"] and "git_commit" in meta
-    assert meta["wall_seconds"] > 0
+    assert np.isfinite(meta["wall_seconds"]) and meta["wall_seconds"] >= 0
     expected = df[~df["cut"]].sort_values("step").tail(10)["return"].mean()  # cut one excluded
     assert float(last.split("=")[1]) == pytest.approx(expected, abs=0.01)
 

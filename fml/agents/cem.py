@@ -4,8 +4,9 @@ Each episode runs with one weight vector drawn from a diagonal Gaussian; the epi
 stored with it (memory of the last ``memory_limit`` episodes). Once past ``warmup_steps``, every
 ``train_interval`` episodes the agent samples ``batch_size`` stored episodes, keeps the best
 ``elite_fraction`` of them, and sets the Gaussian to the elites' mean and std (plus optional
-decaying noise). Actions are sampled from the policy's softmax while training, the argmax when
-``predict(deterministic=True)``. Defaults are the original's: MLP 512-256-64, batch 50, elite
+decaying noise). Actions are sampled from the policy's softmax while training; ``predict`` acts with the best
+weights seen in training (keras-rl's agent switched to them when training ended; the mean before
+any update), the argmax when ``deterministic``, else a softmax sample. Defaults are the original's: MLP 512-256-64, batch 50, elite
 fraction 0.05 (two elites), 2,000 warm-up steps, an update every 50 episodes.
 """
 
@@ -71,20 +72,23 @@ class CEMAgent(StepAgent):
 
     def _draw(self) -> None:
         self.theta = self.mean + self.std * self.rng.standard_normal(self.n_params)
-        self.layers = []
-        i = 0
-        for a, b in self.shapes:
-            w = self.theta[i : i + a * b].reshape(a, b)
-            i += a * b
-            bias = self.theta[i : i + b]
-            i += b
-            self.layers.append((w, bias))
+        self.layers = self._unflatten(self.theta)
 
-    def _logits(self, obs: np.ndarray) -> np.ndarray:
+    def _unflatten(self, theta: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        layers, i = [], 0
+        for a, b in self.shapes:
+            w = theta[i : i + a * b].reshape(a, b)
+            i += a * b
+            layers.append((w, theta[i : i + b]))
+            i += b
+        return layers
+
+    def _logits(self, obs: np.ndarray, layers: list | None = None) -> np.ndarray:
         x = obs
-        for k, (w, b) in enumerate(self.layers):
+        layers = self.layers if layers is None else layers
+        for k, (w, b) in enumerate(layers):
             x = x @ w + b
-            if k < len(self.layers) - 1:
+            if k < len(layers) - 1:
                 x = np.maximum(x, 0.0)
         return x
 
@@ -116,8 +120,11 @@ class CEMAgent(StepAgent):
             self.std = params[best].std(axis=0) + extra
         self._draw()
 
-    def predict(self, observation: np.ndarray, deterministic: bool = True):
-        obs = np.asarray(observation, dtype=np.float64).ravel()
+    def policy(self, obs, window, extra, rng, deterministic) -> np.ndarray:
+        theta = self.mean if self.best_seen is None else self.best_seen[1]
+        z = self._logits(obs, self._unflatten(theta))
         if deterministic:
-            return int(np.argmax(self._logits(obs))), None
-        return int(self.act(obs)[0]), None
+            return np.array([int(np.argmax(z))], dtype=np.float64)
+        p = np.exp(z - z.max())
+        p /= p.sum()
+        return np.array([int(rng.choice(self.spec.n, p=p))], dtype=np.float64)

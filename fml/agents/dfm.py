@@ -122,9 +122,8 @@ class ForwardModelAgent(StepAgent):
         self.planner = PLANNERS.get(self.config.planner).factory(
             self.spec, self.config.planner_config
         )
-        self.memory = m
-        self._obs_hist = np.zeros((m, self.obs_dim))
-        self._act_hist = np.zeros((m - 1, self.spec.act_dim))
+        self.memory = self.history_length = m
+        self._window = History.start(np.zeros(self.obs_dim), m, self.spec.act_dim)
         self._since_fit = 0
         self.last_plan: Plan | None = None
         self.last_history: History | None = None
@@ -134,13 +133,12 @@ class ForwardModelAgent(StepAgent):
 
     # -- history -------------------------------------------------------------------------------
     def begin_episode(self, obs: np.ndarray) -> None:
-        self._obs_hist[:] = obs  # the first state stands in for the missing past
-        self._act_hist[:] = 0.0  # and the zero action for the missing past actions
+        self._window = History.start(obs, self.memory, self.spec.act_dim)
         self.planner.reset()
 
     def history(self) -> History:
         """The current conditioning window, batch 1."""
-        return History(self._obs_hist[None].copy(), self._act_hist[None].copy())
+        return self._window
 
     # -- acting ----------------------------------------------------------------------------------
     def act(self, obs: np.ndarray) -> np.ndarray:
@@ -155,18 +153,25 @@ class ForwardModelAgent(StepAgent):
         self.last_plan, self.last_history = plan, hist
         return np.asarray(plan.actions[0], dtype=np.float64)
 
+    def new_extra(self):
+        """A fresh planner of this agent's kind (its own warm start) for one environment."""
+        return PLANNERS.get(self.config.planner).factory(self.spec, self.config.planner_config)
+
+    def policy(self, obs, window, extra, rng, deterministic) -> np.ndarray:
+        """Plan from ``window`` with this environment's planner and the acting generator; the
+        model is read, never changed (random actions before its first fit)."""
+        if not self.world.is_fitted:
+            return self.spec.sample(rng, ())
+        return np.asarray(extra.plan(self.world, window, rng).actions[0], dtype=np.float64)
+
     def observe(self, obs, action, reward, next_obs, terminated, truncated) -> None:
         ended = terminated or truncated
+        w = self._window
         if self.config.world == "learned":
-            x = np.concatenate([self._obs_hist.ravel(), self._act_hist.ravel(), action])
+            x = np.concatenate([w.obs[0].ravel(), w.act[0].ravel(), action])
             self.model.add(x, obs, next_obs, reward, terminated, ended)
             self._since_fit += 1
-        # slide the window
-        if self.memory > 1:
-            self._obs_hist[:-1] = self._obs_hist[1:]
-            self._act_hist[:-1] = self._act_hist[1:]
-            self._act_hist[-1] = action
-        self._obs_hist[-1] = next_obs
+        self._window = w.slide(action[None], next_obs[None])
         if self._refit_due(ended):
             self.model.fit()
             self._since_fit = 0

@@ -145,7 +145,15 @@ class NAFAgent(StepAgent):
             for p, pt in zip(self.v.parameters(), self.v_target.parameters(), strict=True):
                 pt.mul_(1 - c.target_tau).add_(c.target_tau * p)
 
-    def predict(self, observation: np.ndarray, deterministic: bool = True):
-        obs = np.asarray(observation, dtype=np.float64).ravel()
-        a = self._mu(obs) if deterministic else self.act(obs)
-        return np.clip(a, self.spec.low, self.spec.high).astype(np.float32), None
+    def new_extra(self) -> np.ndarray:
+        return np.zeros(self.A)  # this environment's OU noise
+
+    def policy(self, obs, window, extra, rng, deterministic) -> np.ndarray:
+        a = self._mu(obs)
+        if not deterministic:
+            c = self.config
+            extra += -c.ou_theta * extra * c.ou_dt + c.ou_sigma * np.sqrt(
+                c.ou_dt
+            ) * rng.standard_normal(self.A)
+            a = a + extra
+        return np.clip(a, self.spec.low, self.spec.high)

@@ -22,5 +22,10 @@ class RandomAgent(StepAgent):
         super().__init__(env, rng)
         self.config = config or RandomConfig()
 
+    ignores_observations = True
+
     def act(self, obs: np.ndarray) -> np.ndarray:
         return self.spec.sample(self.rng, ())
+
+    def policy(self, obs, window, extra, rng, deterministic) -> np.ndarray:
+        return self.spec.sample(rng, ())

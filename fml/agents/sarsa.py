@@ -95,12 +95,7 @@ class SarsaAgent(StepAgent):
         else:
             self._pending = (obs, a, reward)
 
-    def predict(self, observation: np.ndarray, deterministic: bool = True):
-        obs = np.asarray(observation, dtype=np.float64).ravel()
+    def policy(self, obs, window, extra, rng, deterministic) -> np.ndarray:
         q = self._q(obs)
-        a = (
-            int(np.argmax(q))
-            if deterministic
-            else boltzmann(q, self.config.boltzmann_tau, self.rng)
-        )
-        return a, None
+        a = int(np.argmax(q)) if deterministic else boltzmann(q, self.config.boltzmann_tau, rng)
+        return np.array([a], dtype=np.float64)

@@ -30,19 +30,44 @@ from fml.settings import implementation
 class _SB3Agent:
     """Adapter: the Agent protocol over an SB3 model."""
 
+    ignores_observations = False
+
     def __init__(self, env: gym.Env, model: Any):
         self.env = env
         self.model = model
+        self._acting_rng = np.random.default_rng(0)
 
-    def learn(self, total_timesteps: int, callback: Any = None, progress_bar: bool = False):
-        self.model.learn(
-            total_timesteps=int(total_timesteps), callback=callback, progress_bar=False
-        )
+    def learn(self, total_timesteps: int, callback: Any = None):
+        """Train for ``total_timesteps`` steps (progress is shown by the protocol's recorder)."""
+        self.model.learn(total_timesteps=int(total_timesteps), callback=callback)
         return self
 
-    def predict(self, observation: np.ndarray, deterministic: bool = True):
-        action, state = self.model.predict(observation, deterministic=deterministic)
-        return action, state
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[Any, Any]:
+        """SB3's own ``predict``. A stochastic call draws from generators of its own: the global
+        numpy and torch states SB3 samples from are restored afterwards, and DQN's Boltzmann
+        sampling uses an acting generator, so training is never disturbed."""
+        if deterministic:
+            return self.model.predict(observation, state, episode_start, deterministic)
+        import torch as th
+
+        np_state = np.random.get_state()  # noqa: NPY002 (SB3 draws from the global state)
+        swap = hasattr(self.model, "boltzmann_rng")
+        if swap:
+            train_rng, self.model.boltzmann_rng = self.model.boltzmann_rng, self._acting_rng
+        try:
+            with th.random.fork_rng(devices=[]):
+                th.manual_seed(int(self._acting_rng.integers(0, 2**31 - 1)))
+                return self.model.predict(observation, state, episode_start, deterministic)
+        finally:
+            np.random.set_state(np_state)  # noqa: NPY002
+            if swap:
+                self.model.boltzmann_rng = train_rng
 
 
 # -- DQN ------------------------------------------------------------------------------------------

@@ -39,12 +39,7 @@ class Trajectory:
 
 def history_at(traj: Trajectory, t: int, memory: int) -> History:
     """The agent's conditioning window at step ``t`` (padded at the episode start), batch 1."""
-    idx = np.arange(t - memory + 1, t + 1)
-    obs = traj.obs[np.clip(idx, 0, None)]
-    act_idx = np.arange(t - memory + 1, t)
-    act = np.where((act_idx >= 0)[:, None], traj.actions[np.clip(act_idx, 0, None)], 0.0)
-    act = act.reshape(1, memory - 1, traj.actions.shape[1])
-    return History(obs[None].astype(np.float64), act.astype(np.float64))
+    return History.at(traj.obs, traj.actions, t, memory)
 
 
 def fit_model(

@@ -131,11 +131,16 @@ def agent_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
 
 
-def run(spec: RunSpec, progress: bool = False, keep_agent: bool = False) -> RunResult:
+def run(
+    spec: RunSpec, progress: bool = False, keep_agent: bool = False,
+    callback: Any = None,
+) -> RunResult:  # fmt: skip
     """Train ``spec.agent`` on ``spec.task`` for exactly ``spec.steps`` steps; record episodes.
 
     With ``keep_agent`` the trained agent is kept on the result (``result.agent``) and every
     step's data as trajectories (``result.trajectories``), for notebooks that look inside.
+    ``callback`` goes to the agent's ``learn`` (for SB3 agents an SB3 callback, for the others
+    ``callback(agent, step)``).
     """
     env = make_env(spec.task, seed=spec.seed)
     traj = None
@@ -147,7 +152,7 @@ def run(spec: RunSpec, progress: bool = False, keep_agent: bool = False) -> RunR
     agent = make_agent(spec.agent, recorder, agent_rng(spec.seed), spec.config)
     t0 = time.perf_counter()
     try:
-        agent.learn(total_timesteps=spec.steps)
+        agent.learn(total_timesteps=spec.steps, callback=callback)
     except BudgetExhausted:
         pass  # agents that overshoot (e.g. rollout-based SB3 ones) stop exactly at the budget
     finally:
