@@ -5,10 +5,11 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 SCALE  ?= default
 STEPS  ?= 3000
+UPGRADE ?= 0
 export PYTHONHASHSEED := 0
 export MPLBACKEND := Agg
 
-.PHONY: reproduce study test lint format lab lock bench clean venv
+.PHONY: reproduce study test test-fast lint typecheck format lab lock bench clean venv
 
 # (Re)create the venv when it is missing or older than the lock or the package metadata.
 $(STAMP): environment.lock pyproject.toml
@@ -28,25 +29,34 @@ reproduce: $(STAMP)
 study: $(STAMP)
 	$(BIN)/python -m fml study --steps $(STEPS)
 
-## Unit, contract and notebook tests.
+## Unit, contract, golden-episode and notebook tests; the 15 slowest are listed at the end.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -q --durations=15 $(PYTEST_ARGS)
 
+## The inner loop: everything but the tests marked slow (papermill runs, real runs, Dask).
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow" --durations=10 $(PYTEST_ARGS)
+
+## ruff over the whole repository (package, tests, benchmarks, tools, notebooks).
 lint: $(STAMP)
-	$(BIN)/ruff check fml tests benchmarks
-	$(BIN)/ruff format --check fml tests benchmarks
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+## mypy over fml/ (settings in pyproject.toml).
+typecheck: $(STAMP)
+	$(BIN)/mypy
 
 format: $(STAMP)
-	$(BIN)/ruff format fml tests benchmarks
-	$(BIN)/ruff check --fix fml tests benchmarks
+	$(BIN)/ruff format .
+	$(BIN)/ruff check --fix .
 
 ## JupyterLab on the notebooks.
 lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=notebooks
 
-## Regenerate environment.lock from pyproject.toml (see README).
+## Regenerate environment.lock from pyproject.toml, keeping every existing pin (UPGRADE=1: all anew).
 lock:
-	bash tools/lock.sh $(PYTHON)
+	UPGRADE=$(UPGRADE) bash tools/lock.sh $(PYTHON)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/planning_speed.py

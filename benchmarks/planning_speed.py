@@ -82,11 +82,14 @@ def main(argv=None) -> int:
     p.add_argument("--refit-sizes", nargs="*", type=int, default=[10_000, 50_000, 100_000])
     args = p.parse_args(argv)
 
+    from fml.experiment.provenance import machine_report
+
+    print(machine_report())
     print(
         "decisions per second, same fitted model, same planner (RHEA 100 x 40), interleaved rounds"
     )
     print(f"{'task':<14}{'rows':>7}{'sklearn':>10}{'compiled':>10}{'ratio':>8}"
-          f"{'compiled 2 thr':>16}{'ratio':>8}")  # fmt: skip
+          f"{'compiled 2 thr':>16}{'ratio':>8}{'ms/decision':>13}{'ns/model step':>15}")  # fmt: skip
     ratios = []
     for task in args.tasks:
         agent = trained_agent(task, args.train_steps)
@@ -101,8 +104,9 @@ def main(argv=None) -> int:
             fast2.append(time_decisions(agent, packed, args.decisions, r, threads=2))
         s, f, f2 = (float(np.median(x)) for x in (slow, fast, fast2))
         ratios.append(s / f)
+        steps = agent.planner.budget  # model steps per decision (population x horizon)
         print(f"{task:<14}{agent.model.n:>7}{1 / s:>10.1f}{1 / f:>10.1f}{s / f:>8.1f}"
-              f"{1 / f2:>16.1f}{s / f2:>8.1f}")  # fmt: skip
+              f"{1 / f2:>16.1f}{s / f2:>8.1f}{1e3 * f:>13.3f}{1e9 * f / steps:>15.1f}")  # fmt: skip
 
     print(
         "\nrefit of all regressors from scratch (random-play data, the model's default exact builder):"
@@ -111,6 +115,9 @@ def main(argv=None) -> int:
     for task in args.tasks:
         for n, th, dt in refit_times(task, args.refit_sizes, (1, 2)):
             print(f"{task:<14}{n:>8}{th:>9}{dt:>9.2f}")
+    print("ms/decision and ns/model step: the compiled path on one thread (a model step is one")
+    print("plan x one horizon step through every tree of the model)")
+    print(machine_report())
     print("planning_speedup is the single-thread compiled path against sklearn predict")
     print(f"planning_speedup={min(ratios):.1f}")
     return 0

@@ -118,6 +118,9 @@ def main(argv=None) -> int:
     p.add_argument("--real-steps", type=int, default=0,
                    help="also time the data of a DFM CartPole run of this many steps (its rows)")  # fmt: skip
     args = p.parse_args(argv)
+    from fml.experiment.provenance import machine_report
+
+    print(machine_report())
     for order in ("strict", "replay"):  # compile (cached after the first run)
         exact_fit(*random_play("CartPole-v1", 500), 1, order)
     head = "".join(f"{b[0]:>10}" for b in BUILDERS)
@@ -158,6 +161,10 @@ def main(argv=None) -> int:
             print(f"{task:<16}{k:>8}{n:>8}{cells}{speed:>8.2f}x{strict:>5}/{k:<2}{free:>4}/{k:<2}"
                   f"{replay:>4}/{k:<2}{pred:>10.4f}", flush=True)  # fmt: skip
     if 100_000 in per_size:
+        t = per_size[100_000]["strict 1"]
+        print(f"default builder at 100k rows, one thread: {t:.2f} s a refit of 5 trees "
+              f"({1e3 * t / 5:.0f} ms a tree, {1e9 * t / 5 / 100_000:.0f} ns a row and tree)")  # fmt: skip
+        print(machine_report())
         # ~1,080 refits (1,078 in the seed-0 run) spread over 0..100k rows, whose cost grows
         # about linearly with rows: total ~ 1,080 x cost(100k) / 2
         for name in ("sk seq", "strict 1", "strict 2", "grow 1", "replay 1"):

@@ -28,8 +28,9 @@ class AcrobotHeightEnv(AcrobotEnv):
     step when hanging still), and the episode only ends by the 500-step time limit.
     """
 
-    def step(self, a):  # type: ignore[override]
+    def step(self, a):
         obs, _reward, _terminated, truncated, info = super().step(a)
+        assert self.state is not None
         t1, t2 = float(self.state[0]), float(self.state[1])
         reward = -np.cos(t1) - np.cos(t1 + t2)
         return obs, float(reward), False, truncated, info

@@ -16,7 +16,7 @@ Shapes are the API. Throughout the package:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -116,8 +116,9 @@ class ActionSpec:
     discrete: bool
     act_dim: int
     n: int = 0
-    low: np.ndarray | None = None
-    high: np.ndarray | None = None
+    low: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """Box bounds ``(act_dim,)``; empty for discrete spaces."""
+    high: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @classmethod
     def from_space(cls, space: Any) -> ActionSpec:

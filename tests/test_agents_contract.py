@@ -68,6 +68,7 @@ def _probe_observations(task, n=24):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("agent, task", CASES)
 def test_evaluate_policy_works_on_every_agent(agent, task):
     """SB3's evaluate_policy drives predict (batched, with state and episode starts)."""
@@ -82,6 +83,7 @@ def test_evaluate_policy_works_on_every_agent(agent, task):
     assert len(returns) == 2 and np.all(np.isfinite(returns)) and min(lengths) >= 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("agent, task", CASES)
 def test_predict_is_reproducible_and_reads_the_observation(agent, task):
     # the faithful DFM agent: a tiny planner's scores tie, so its argmax ignores the state
@@ -141,6 +143,7 @@ def _interleaving_callback(agent_name, probe):
     return cb, holder
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("agent, task", CASES)
 def test_predict_calls_leave_training_untouched(agent, task, monkeypatch):
     plain = _trained(agent, task, steps=300).episodes

@@ -53,6 +53,7 @@ def test_unknown_parameter_is_an_error_naming_the_key(tmp_path, monkeypatch):
         load_params("00_quickstart", "huge")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NOTEBOOKS)
 def test_notebook_runs_on_smoke_parameters(name, tmp_path):
     figs = tmp_path / "figures"

@@ -67,6 +67,7 @@ def test_failed_run_is_recorded_with_traceback_and_others_finish(tmp_path):
     assert p.returncode == 1 and "FAILED" in p.stdout
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_and_keeps_finished_runs(tmp_path):
     store_dir = tmp_path / "store"
     spec = {"tasks": ["CartPole-v1"], "agents": {"dfm": {**TINY_DFM, "refit_interval": 100}},
@@ -94,6 +95,7 @@ def test_killed_sweep_resumes_and_keeps_finished_runs(tmp_path):
     assert not list(store_dir.glob(".tmp-*"))
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_tables_as_local(tmp_path):
     distributed = pytest.importorskip("distributed")
     spec = {"tasks": ["CartPole-v1", "Pendulum-v1"], "agents": {"random": {}, "dfm": TINY_DFM},

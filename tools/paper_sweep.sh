@@ -15,7 +15,11 @@ tag=${1:-$(git -C "$top" tag --list 'paper-v*' --sort=-v:refname | head -1)}
 sweep=${2:-params/sweeps/paper.yaml}
 cores=${3:-1}
 deadline=${4:-}
-[ -n "$tag" ] || { echo "no paper-v* tag: tag the commit to run from first" >&2; exit 2; }
+if [ -z "$tag" ] || ! git -C "$top" rev-parse -q --verify "$tag^{commit}" >/dev/null; then
+  # a clone without the tag: recreate it from the commit the stored runs were made from
+  tag=${tag:-paper-v1}
+  git -C "$top" tag "$tag" "$(cat "$top/params/sweeps/paper.commit")"
+fi
 wt="$top/../fml-$tag"
 if [ ! -d "$wt" ]; then
   git -C "$top" worktree add --detach "$wt" "$tag"

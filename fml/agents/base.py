@@ -54,7 +54,7 @@ class StepAgent:
         self.env = env
         self.rng = rng
         self.spec = ActionSpec.from_space(env.action_space)
-        self.obs_dim = int(np.prod(env.observation_space.shape))
+        self.obs_dim = int(np.prod(env.observation_space.shape or ()))
         self.num_timesteps = 0
 
     # -- hooks -------------------------------------------------------------------------------

@@ -116,7 +116,7 @@ class ForwardModelAgent(StepAgent):
         self.config = config or DFMConfig()
         m = self.config.model.memory
         self.model = DecomposedForwardModel(self.obs_dim, self.spec.act_dim, self.config.model, rng)
-        self.world = self.model
+        self.world: DecomposedForwardModel | SimulatorModel = self.model
         if self.config.world == "simulator":
             self.world = SimulatorModel(env.spec.id if env.spec else "")
         self.planner = PLANNERS.get(self.config.planner).factory(

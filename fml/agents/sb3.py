@@ -145,6 +145,7 @@ def _dqn_class():
         def train(self, gradient_steps: int, batch_size: int = 100) -> None:
             self.policy.set_training_mode(True)
             self._update_learning_rate(self.policy.optimizer)
+            assert self.replay_buffer is not None
             for _ in range(gradient_steps):
                 batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
                 with th.no_grad():

@@ -20,7 +20,7 @@ def check_portable_cpu() -> None:
 
     if not fml.CPU_PINNED:
         return
-    torch.backends.mkldnn.enabled = False
+    torch.backends.mkldnn.enabled = False  # type: ignore[assignment]
     cap = torch.backends.cpu.get_cpu_capability()
     if cap == "AVX2":
         return

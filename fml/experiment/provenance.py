@@ -75,3 +75,16 @@ def git_commit() -> str:
         return sha + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
+
+
+def machine_report() -> str:
+    """One line for benchmark reports: CPU, cores, load average and the date, so that two reports
+    can be compared (a ratio from a loaded or another machine is not the same measurement)."""
+    import os
+    import time
+
+    try:
+        load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        load = "unknown"
+    return f"machine: {cpu_line()}; load average (1, 5, 15 min) {load}; {time.strftime('%Y-%m-%d %H:%M')}"

@@ -2,9 +2,13 @@
 
 A run's file ``<store>/<run_id>.parquet`` holds its episode table (see
 :data:`fml.experiment.train.EPISODE_COLUMNS`) and, in the parquet schema metadata under ``fml``, a
-JSON record: the full config, its hash, seed, steps, status (``ok`` or ``failed``, with the
-traceback), wall time and its split, package versions, git commit. A failed run's file has an
-empty episode table.
+JSON record: the full config, its identity payload and hash, seed, steps, status (``ok`` or
+``failed``, with the traceback), wall time and its split, package versions, git commit, the
+lock's hash and the CPU. A failed run's file has an empty episode table.
+
+What enters a run's identity (the hash in its id) is defined in :mod:`fml.experiment.identity`:
+task, agent, steps and the result-affecting config — never implementation choices (builders,
+kernels, thread counts) nor provenance (versions, commit). See ``docs/reproducibility.md``.
 
 Files are written to a temporary name in the same folder and renamed into place, so a killed
 process never leaves a torn ``.parquet`` file; stray temporary files are removed on the next open.

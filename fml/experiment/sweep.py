@@ -110,7 +110,7 @@ def _local(
         return
     # spawn: no fork of numba/torch thread pools; runs are submitted one by one as workers free up
     with ProcessPoolExecutor(max_workers=n_jobs, mp_context=mp.get_context("spawn")) as pool:
-        running = {}
+        running: dict[Any, RunRequest] = {}
         while True:
             while len(running) < n_jobs and (req := next_fitting()) is not None:
                 running[pool.submit(execute, req)] = req

@@ -170,6 +170,7 @@ def run(
     timings.update(getattr(agent, "timings", dict)())
     result = RunResult(spec=spec, episodes=table, wall_seconds=wall, timings=timings)
     if keep_agent:
+        assert traj is not None
         result.agent = agent
         result.trajectories = traj.trajectories
     return result

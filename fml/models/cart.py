@@ -1096,7 +1096,7 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                     S[f, a] = s_
                     tmp[b] = s_
                     a += g
-                    b += 1 - g
+                    b += 1 - g  # type: ignore[assignment]
             for q in range(b):
                 S[f, a + q] = tmp[q]
         # push right, then left (popped first)

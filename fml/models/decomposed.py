@@ -104,7 +104,7 @@ class DecomposedForwardModel:
         self._estimators: list[Any] | None = None
         self.packed: trees.PackedTrees | None = None
         self.fitted_on = 0
-        self._sorted = None  # shared sorted inputs of the exact tree builder
+        self._sorted: SortedInputs | None = None  # shared sorted inputs of the exact tree builder
         self.fit_seconds = 0.0
         self.n_fits = 0
 
@@ -204,13 +204,15 @@ class DecomposedForwardModel:
             if self._sorted is None:
                 self._sorted = SortedInputs()
             self._sorted.update(X)  # merges the rows added since the last fit
+        sorted_inputs = self._sorted
 
         def fit_one(j: int):
             y = Y[:, j]
             if self.learned_termination and j == self.obs_dim + 1:
                 return self._make(j).fit(X, y.astype(bool))
             if exact:
-                return grow_tree(self._sorted, y, int(self._seeds[j]), order=self._order)
+                assert sorted_inputs is not None
+                return grow_tree(sorted_inputs, y, int(self._seeds[j]), order=self._order)
             return self._make(j).fit(X, y)
 
         threads = self.config.fit_threads or min(os.cpu_count() or 1, self.n_targets)

@@ -91,7 +91,7 @@ class SimulatorModel:
         self._env.reset(seed=0)
         self._set = SETTERS[env_id]
         self.spec = ActionSpec.from_space(self._env.action_space)
-        self.obs_dim = int(np.prod(self._env.observation_space.shape))
+        self.obs_dim = int(np.prod(self._env.observation_space.shape or ()))
         self.act_dim = self.spec.act_dim
         self.is_fitted = True
 

@@ -151,6 +151,7 @@ class CEM:
             cand = best_of(plans, scores, roll)
             if best is None or cand[1] > best[1]:
                 best = cand
+        assert best is not None
         actions, score, sub = best
         self._shift(rng)
         return Plan(actions, score, steps, plans, scores, sub)

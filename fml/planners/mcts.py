@@ -76,7 +76,8 @@ class MCTS:
 
     def _select(self, root: _Node, rng, lo: float, hi: float) -> tuple[list[_Node], list[int]]:
         c, n_act = self.config, self.spec.n
-        nodes, actions = [root], []
+        nodes: list[_Node] = [root]
+        actions: list[int] = []
         node = root
         while True:
             if c.max_depth and len(actions) >= c.max_depth:

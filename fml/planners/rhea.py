@@ -138,6 +138,7 @@ class RHEA:
                 if c.elitism > 0:
                     children[0] = base
             else:
+                assert pop is not None and scores is not None
                 children = self._mutate(self._offspring(pop, scores, rng), rng)
                 if c.elitism > 0:
                     elite = np.argsort(-scores, kind="stable")[: c.elitism]
@@ -151,6 +152,7 @@ class RHEA:
                     roll.states[i : i + 1], roll.rewards[i : i + 1], roll.terminated[i : i + 1]
                 )
             pop, scores = children, child_scores
+        assert best_plan is not None
         self._best = best_plan
         return Plan(
             actions=best_plan,

@@ -1,0 +1,61 @@
+"""Per-agent seeds, longest-first ordering, deadlines and cost estimates of sweeps."""
+
+import time
+
+import pytest
+
+from fml.cli import parse_deadline
+from fml.experiment.config import load_sweep
+from fml.experiment.cost import estimate, makespan
+from fml.experiment.sweep import estimate_sweep, sweep
+from fml.settings import ConfigError
+
+
+def test_seeds_per_agent_and_unknown_agent_in_seeds():
+    cfg = load_sweep({"tasks": ["CartPole-v1"], "agents": {"random": {}, "dfm": {}},
+                      "seeds": {"default": [0, 1], "dfm": [5]}, "steps": 10})  # fmt: skip
+    assert sorted((r.agent, r.seed) for r in cfg.runs) == [("dfm", 5), ("random", 0), ("random", 1)]
+    with pytest.raises(ConfigError, match="seeds.dqn"):
+        load_sweep({"tasks": ["CartPole-v1"], "agents": {"random": {}},
+                    "seeds": {"default": [0], "dqn": [1]}, "steps": 10})  # fmt: skip
+    with pytest.raises(ConfigError, match="default"):
+        load_sweep({"tasks": ["CartPole-v1"], "agents": {"random": {}},
+                    "seeds": {"random": [1]}, "steps": 10})  # fmt: skip
+
+
+def test_estimates_come_from_stored_runs_else_priors():
+    import pandas as pd
+
+    stored = pd.DataFrame({"task": ["CartPole-v1"] * 2, "agent": ["dfm"] * 2,
+                           "steps": [1000, 1000], "status": ["ok", "ok"],
+                           "wall_s": [10.0, 30.0]})  # fmt: skip
+    assert estimate("CartPole-v1", "dfm", 1000, stored).seconds == 20.0
+    scaled = estimate("CartPole-v1", "dfm", 2000, stored)
+    assert scaled.source.startswith("scaled") and scaled.seconds == pytest.approx(20 * 2**1.6)
+    assert estimate("Pendulum-v1", "dqn", 100, stored).source in ("prior", "guess")
+    assert makespan([3, 3, 2, 2, 2], 2) == 7.0  # longest first, each to the least loaded worker
+
+
+def test_deadline_parsing():
+    now = 1_000_000.0
+    assert parse_deadline("2h", now) == now + 7200
+    assert parse_deadline("90m", now) == now + 5400
+    assert parse_deadline("10:30", now) > now
+    with pytest.raises(ConfigError, match="deadline"):
+        parse_deadline("soon", now)
+
+
+def test_deadline_starts_only_runs_that_fit(tmp_path):
+    spec = {"tasks": ["CartPole-v1"], "agents": {"random": {}, "dfm": {}}, "seeds": [0],
+            "steps": 100_000, "store": str(tmp_path / "s")}  # fmt: skip
+    # 100k steps: DFM's prior is 825 s, the random agent's guess 1,000 s: neither fits in 60 s
+    report = sweep(spec, n_jobs=1, progress=False, deadline=time.time() + 60)
+    assert report.ran == [] and len(report.left) == 2
+    assert "left for later" in report.summary()
+    text = estimate_sweep(spec)
+    assert "2 to run" in text and "core-hours" in text
+    # 300 steps: the random run's guess (3 s) fits, DFM's scaled prior (~0.1 s) too
+    small = {**spec, "steps": 300}
+    report = sweep(small, n_jobs=1, progress=False, deadline=time.time() + 120)
+    assert len(report.ran) == 2 and not report.left
+    assert "0 to run" in estimate_sweep(small)
