@@ -99,17 +99,18 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from fml.experiment.notebooks import EXECUTED_DIR, reproduce
-    from fml.paths import FIGURES_DIR
+    from fml.paths import SCALE_FIGURES
 
     t0 = time.perf_counter()
     done = reproduce(args.scale, args.notebooks or None)
     print(f"\nran {len(done)} notebooks at scale {args.scale!r} in {time.perf_counter() - t0:.0f}s "
           f"({', '.join(f'{n} {s:.0f}s' for n, s in done)}); executed copies in {EXECUTED_DIR}")  # fmt: skip
-    figs = sorted(p.name for p in FIGURES_DIR.glob("*") if p.is_file())
-    print(f"figures/ ({len(figs)} files): {', '.join(figs)}")
-    table = FIGURES_DIR / "table2.md"
+    folder = SCALE_FIGURES[args.scale] if args.scale in SCALE_FIGURES else SCALE_FIGURES["default"]
+    figs = sorted(p.name for p in folder.glob("*") if p.is_file())
+    print(f"{folder} ({len(figs)} files): {', '.join(figs)}")
+    table = folder / "table2.md"
     if table.exists():
-        print("\nTable II (figures/table2.md):")
+        print(f"\nTable II ({table}):")
         print(table.read_text())
     return 0
 

@@ -20,6 +20,11 @@ from gymnasium.envs.classic_control.acrobot import AcrobotEnv
 ACROBOT_HEIGHT_ID = "fml/AcrobotHeight-v1"
 
 
+def tip_height(theta1: float | np.ndarray, theta2: float | np.ndarray) -> np.ndarray:
+    """Height of the Acrobot's tip above the pivot, ``-cos(t1) - cos(t1 + t2)``."""
+    return -np.cos(theta1) - np.cos(theta1 + theta2)
+
+
 class AcrobotHeightEnv(AcrobotEnv):
     """Acrobot with the original study's reward: the tip height after each step, no goal end.
 
@@ -31,14 +36,8 @@ class AcrobotHeightEnv(AcrobotEnv):
     def step(self, a):
         obs, _reward, _terminated, truncated, info = super().step(a)
         assert self.state is not None
-        t1, t2 = float(self.state[0]), float(self.state[1])
-        reward = -np.cos(t1) - np.cos(t1 + t2)
+        reward = tip_height(float(self.state[0]), float(self.state[1]))
         return obs, float(reward), False, truncated, info
-
-
-def tip_height(theta1: np.ndarray, theta2: np.ndarray) -> np.ndarray:
-    """Height of the Acrobot's tip above the pivot, ``-cos(t1) - cos(t1 + t2)``."""
-    return -np.cos(theta1) - np.cos(theta1 + theta2)
 
 
 if ACROBOT_HEIGHT_ID not in gym.registry:

@@ -17,3 +17,13 @@ FIGURES_DIR = PROJECT_ROOT / "figures"
 PARAMS_DIR = PROJECT_ROOT / "params"
 NOTEBOOKS_DIR = PROJECT_ROOT / "notebooks"
 RESULTS_DIR = PROJECT_ROOT / "results"
+
+SCALE_FIGURES = {
+    "paper": FIGURES_DIR,
+    "default": FIGURES_DIR / "default",
+    "smoke": RESULTS_DIR / "figures" / "smoke",
+    "interactive": RESULTS_DIR / "figures" / "interactive",
+}
+"""Where each scale's figures and tables go: ``figures/`` holds the published (paper-scale) ones,
+``figures/default/`` the preview ``make reproduce`` regenerates (both tracked); smoke runs and
+interactive sessions write under ``results/`` (git-ignored) unless given a folder."""

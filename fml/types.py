@@ -144,10 +144,6 @@ class ActionSpec:
             return int(action[0])
         return np.asarray(action, dtype=np.float32)
 
-    def from_env(self, action: Any) -> np.ndarray:
-        """Convert an environment action to a ``(act_dim,)`` float array."""
-        return np.asarray(action, dtype=np.float64).reshape(self.act_dim)
-
 
 @dataclass(frozen=True)
 class Plan:
@@ -204,3 +200,19 @@ class Agent(Protocol):
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[Any, Any]: ...
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One episode: ``obs (T + 1, obs_dim)``, ``actions (T, act_dim)``, ``rewards (T,)``,
+    ``terminated`` (the last step ended by termination) and ``truncated``."""
+
+    obs: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminated: bool
+    truncated: bool
+
+    @property
+    def length(self) -> int:
+        return int(self.rewards.shape[0])

@@ -8,24 +8,19 @@ from fml.types import History
 
 
 def _feed(model, states, actions, rewards, terminated_last=False):
-    """Add one episode (states s0..sT, actions a0..aT-1) the way the agent does."""
+    """Add one episode (states s0..sT, actions a0..aT-1) the way the agent does; return the
+    episode's first window."""
     m, A = model.memory, model.act_dim
-    obs_hist = np.repeat(np.asarray(states[0], float)[None], m, axis=0)
-    act_hist = np.zeros((m - 1, A))
+    first = w = History.start(np.asarray(states[0], float), m, A)
     T = len(actions)
     for t in range(T):
         a = np.asarray(actions[t], float).reshape(A)
-        x = np.concatenate([obs_hist.ravel(), act_hist.ravel(), a])
+        x = np.concatenate([w.obs[0].ravel(), w.act[0].ravel(), a])
         ended = t == T - 1
         model.add(x, np.asarray(states[t], float), np.asarray(states[t + 1], float), rewards[t],
                   terminated=ended and terminated_last, ended=ended)  # fmt: skip
-        if m > 1:
-            obs_hist[:-1] = obs_hist[1:]
-            act_hist[:-1] = act_hist[1:]
-            act_hist[-1] = a
-        obs_hist[-1] = states[t + 1]
-    return History(np.repeat(np.asarray(states[0], float)[None], m, axis=0)[None],
-                   np.zeros((1, m - 1, A)))  # fmt: skip
+        w = w.slide(a[None], np.asarray(states[t + 1], float)[None])
+    return first
 
 
 @pytest.mark.parametrize("memory", [1, 2, 3])

@@ -2,16 +2,11 @@
 
 import numpy as np
 
-from fml.analysis.model_error import (
-    Trajectory,
-    fit_model,
-    history_at,
-    open_loop_error,
-    supported_horizon,
-)
+from fml.analysis.model_error import supported_horizon
 from fml.experiment.train import prepare, run
 from fml.models import ModelConfig
-from fml.types import Rollout
+from fml.models.evaluation import fit_model, history_at, open_loop_error
+from fml.types import Rollout, Trajectory
 
 
 def integrator(T=30, start=0.0):

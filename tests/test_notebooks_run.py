@@ -1,6 +1,8 @@
 """Every notebook runs end to end through papermill on its smoke parameters and makes its figures;
 the notebook list and the parameter files agree; bad parameter keys are refused by name."""
 
+import json
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -12,7 +14,7 @@ from fml.experiment.notebooks import (
     notebook_parameters,
     run_notebook,
 )
-from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR
+from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR, PROJECT_ROOT, SCALE_FIGURES
 from fml.settings import ConfigError
 
 EXPECTED_FIGURES = {
@@ -53,6 +55,39 @@ def test_unknown_parameter_is_an_error_naming_the_key(tmp_path, monkeypatch):
         load_params("00_quickstart", "huge")
 
 
+def _check_values(name, figs, params):
+    """A value each notebook computes, from the table it saves beside its figures."""
+    import numpy as np
+    import pandas as pd
+
+    if name == "00_quickstart":
+        ep = pd.read_csv(figs / "00_episodes.csv")
+        assert ep["length"].sum() == params["steps"] and ep["step"].iloc[-1] == params["steps"]
+    elif name == "01_model_accuracy":
+        err = pd.read_csv(figs / "01_errors.csv")
+        assert set(err["setup"]) == set(params["setups"])
+        assert set(err["depth"]) == set(range(1, params["horizon"] + 1))
+        first = err[(err["depth"] == 1) & (err["target"] == "state")]
+        assert np.isfinite(first["normalised"]).all() and (first["normalised"] >= 0).all()
+    elif name == "02_planner_comparison":
+        res = pd.read_csv(figs / "02_planners.csv")
+        assert set(res["world"]) == {"simulator", "learned"}
+        assert np.isfinite(res["mean_return"]).all() and len(res) >= 2 * len(params["tasks"])
+    elif name == "03_benchmark":
+        table = pd.read_csv(figs / "table2.csv")
+        cells = {(t, a) for t in params["tasks"] for a in params["agents"]}
+        got = {(t, a) for t, a in zip(table["task"], table["agent"], strict=True)}
+        assert got <= cells and len(got) >= 3
+        ran = table[table["runs"] > 0]
+        assert len(ran) == len(table) and ran["last10_mean"].notna().all()
+        assert (ran["runs"] == len(params["seeds"])).all()
+    meta = json.loads((figs / ("table2.json" if name == "03_benchmark" else
+                               {"00_quickstart": "00_episodes.json", "01_model_accuracy":
+                                "01_errors.json", "02_planner_comparison": "02_planners.json"}[name])
+                       ).read_text())  # fmt: skip
+    assert "scale smoke" in meta["stamp"]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", NOTEBOOKS)
 def test_notebook_runs_on_smoke_parameters(name, tmp_path):
@@ -64,3 +99,18 @@ def test_notebook_runs_on_smoke_parameters(name, tmp_path):
     assert Path(out).exists()
     for fig in EXPECTED_FIGURES[name]:
         assert (figs / fig).exists(), fig
+    _check_values(name, figs, load_params(name, "smoke"))
+
+
+def _tracked_state() -> str:
+    return subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                          cwd=PROJECT_ROOT, capture_output=True, text=True, check=True).stdout  # fmt: skip
+
+
+@pytest.mark.slow
+def test_a_smoke_run_changes_no_tracked_file(tmp_path):
+    """Figures know their scale: a smoke run at its own folders leaves figures/ alone."""
+    before = _tracked_state()
+    run_notebook("00_quickstart", "smoke", out_dir=tmp_path)
+    assert _tracked_state() == before
+    assert (SCALE_FIGURES["smoke"] / "00_learning_curve.png").exists()

@@ -1,6 +1,10 @@
-"""The agent registry. ``make_agent(name, env, seed, params)`` builds any registered agent.
+"""The agent registry: every agent is registered here, in one place.
 
-Each entry's ``meta["spaces"]`` says which action spaces it supports ("discrete", "box").
+``make_agent(name, env, seed, params)`` builds any registered agent. Each entry's
+``meta["spaces"]`` says which action spaces it supports ("discrete", "box"); ``meta["check"]``
+(optional) validates a config against a task before any compute; ``meta["identity"]`` (optional)
+gives a run's identity payload where the config alone does not (see
+:mod:`fml.experiment.identity`).
 """
 
 from __future__ import annotations
@@ -11,19 +15,48 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from fml.agents.cem import CEMAgent, CEMAgentConfig
+from fml.agents.dfm import DFMConfig, ForwardModelAgent, check_for_env, configure
+from fml.agents.naf import NAFAgent, NAFConfig
 from fml.agents.random import RandomAgent, RandomConfig
+from fml.agents.sarsa import SarsaAgent, SarsaConfig
+from fml.agents.sb3 import (
+    DQNConfig,
+    PPOConfig,
+    SACConfig,
+    identity_of,
+    make_dqn,
+    make_ppo,
+    make_sac,
+)
 from fml.registry import Registry, UnknownNameError
 
 AGENTS: Registry = Registry("agent")
-"""Every agent, by name."""
+"""Every agent, by name; ``factory(env, rng, config)``."""
 
-AGENTS.register(
-    "random",
-    lambda env, rng, config: RandomAgent(env, rng, config),
-    RandomConfig,
-    "uniform random actions; no learning",
-    spaces=("discrete", "box"),
-)
+AGENTS.register("random", RandomAgent, RandomConfig, "uniform random actions; no learning",
+                spaces=("discrete", "box"))  # fmt: skip
+AGENTS.register("dfm", ForwardModelAgent, DFMConfig,
+                "forward model learning: decomposed decision-tree model + RHEA (the paper's agent)",
+                configure=configure, check=check_for_env, spaces=("discrete", "box"))  # fmt: skip
+AGENTS.register("dqn", make_dqn, DQNConfig,
+                "DQN (stable-baselines3) configured like the original, Boltzmann exploration",
+                spaces=("discrete",))  # fmt: skip
+AGENTS.register("sarsa", SarsaAgent, SarsaConfig,
+                "deep SARSA (torch), MLP 512-256-64, Boltzmann exploration",
+                spaces=("discrete",))  # fmt: skip
+AGENTS.register("cem", CEMAgent, CEMAgentConfig,
+                "cross-entropy policy search over softmax-MLP weights (keras-rl's CEM)",
+                spaces=("discrete",))  # fmt: skip
+AGENTS.register("naf", NAFAgent, NAFConfig,
+                "normalized advantage functions (torch), continuous Q-learning",
+                spaces=("box",))  # fmt: skip
+AGENTS.register("ppo", make_ppo, PPOConfig,
+                "PPO (stable-baselines3), per-task hyperparameters in fml/data/agents/ppo.yaml",
+                spaces=("discrete", "box"), identity=identity_of("ppo"))  # fmt: skip
+AGENTS.register("sac", make_sac, SACConfig,
+                "SAC (stable-baselines3), per-task hyperparameters in fml/data/agents/sac.yaml",
+                spaces=("box",), identity=identity_of("sac"))  # fmt: skip
 
 
 def space_kind(space: gym.Space) -> str:
@@ -60,42 +93,3 @@ def make_agent(
         entry.meta["check"](config, env)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     return entry.factory(env, rng, config)
-
-
-def _register_builtin() -> None:
-    # Import for the side effect of registration; kept at the bottom to avoid import cycles.
-    from fml.agents import dfm  # noqa: F401
-    from fml.agents.cem import CEMAgent, CEMAgentConfig
-    from fml.agents.naf import NAFAgent, NAFConfig
-    from fml.agents.sarsa import SarsaAgent, SarsaConfig
-    from fml.agents.sb3 import (
-        DQNConfig,
-        PPOConfig,
-        SACConfig,
-        identity_of,
-        make_dqn,
-        make_ppo,
-        make_sac,
-    )
-
-    AGENTS.register("dqn", make_dqn, DQNConfig,
-                    "DQN (stable-baselines3) configured like the original, Boltzmann exploration",
-                    spaces=("discrete",))  # fmt: skip
-    AGENTS.register("sarsa", lambda env, rng, c: SarsaAgent(env, rng, c), SarsaConfig,
-                    "deep SARSA (torch), MLP 512-256-64, Boltzmann exploration",
-                    spaces=("discrete",))  # fmt: skip
-    AGENTS.register("cem", lambda env, rng, c: CEMAgent(env, rng, c), CEMAgentConfig,
-                    "cross-entropy policy search over softmax-MLP weights (keras-rl's CEM)",
-                    spaces=("discrete",))  # fmt: skip
-    AGENTS.register("naf", lambda env, rng, c: NAFAgent(env, rng, c), NAFConfig,
-                    "normalized advantage functions (torch), continuous Q-learning",
-                    spaces=("box",))  # fmt: skip
-    AGENTS.register("ppo", make_ppo, PPOConfig,
-                    "PPO (stable-baselines3), per-task hyperparameters in fml/data/agents/ppo.yaml",
-                    spaces=("discrete", "box"), identity=identity_of("ppo"))  # fmt: skip
-    AGENTS.register("sac", make_sac, SACConfig,
-                    "SAC (stable-baselines3), per-task hyperparameters in fml/data/agents/sac.yaml",
-                    spaces=("box",), identity=identity_of("sac"))  # fmt: skip
-
-
-_register_builtin()

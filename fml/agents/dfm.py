@@ -214,20 +214,3 @@ def check_for_env(config: DFMConfig, env: gym.Env) -> None:
         raise ConfigError(
             f"dfm: world='simulator' cannot set the state of {task!r}; supported: {sorted(SETTERS)}"
         )
-
-
-def _register() -> None:
-    from fml.agents import AGENTS
-
-    AGENTS.register(
-        "dfm",
-        lambda env, rng, config: ForwardModelAgent(env, rng, config),
-        DFMConfig,
-        "forward model learning: decomposed decision-tree model + RHEA (the paper's agent)",
-        configure=configure,
-        check=check_for_env,
-        spaces=("discrete", "box"),
-    )
-
-
-_register()

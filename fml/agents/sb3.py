@@ -115,66 +115,12 @@ class DQNConfig:
             raise ValueError(f"boltzmann_tau must be > 0, got {self.boltzmann_tau}")
 
 
-def _dqn_class():
-    import torch as th
-    import torch.nn.functional as F
-    from stable_baselines3 import DQN
-
-    class OriginalDQN(DQN):
-        """SB3's DQN with the original keras-rl agent's choices available: Boltzmann exploration,
-        double-Q targets, squared-error loss, no gradient clipping."""
-
-        boltzmann: bool = True
-        boltzmann_tau: float = 1.0
-        boltzmann_rng: np.random.Generator = np.random.default_rng(0)
-        double_q: bool = True
-        loss_kind: str = "mse"
-
-        def predict(self, observation, state=None, episode_start=None, deterministic=False):
-            if deterministic or not self.boltzmann:
-                return super().predict(observation, state, episode_start, deterministic)
-            obs_t, vectorized = self.policy.obs_to_tensor(observation)
-            with th.no_grad():
-                q = self.q_net(obs_t).cpu().numpy().astype(np.float64)
-            z = np.clip(q / self.boltzmann_tau, -500.0, 500.0)
-            p = np.exp(z - z.max(axis=1, keepdims=True))
-            p /= p.sum(axis=1, keepdims=True)
-            actions = np.array([self.boltzmann_rng.choice(p.shape[1], p=row) for row in p])
-            return (actions if vectorized else actions[0]), state
-
-        def train(self, gradient_steps: int, batch_size: int = 100) -> None:
-            self.policy.set_training_mode(True)
-            self._update_learning_rate(self.policy.optimizer)
-            assert self.replay_buffer is not None
-            for _ in range(gradient_steps):
-                batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
-                with th.no_grad():
-                    q_next_target = self.q_net_target(batch.next_observations)
-                    if self.double_q:  # pick with the online net, value with the target net
-                        pick = self.q_net(batch.next_observations).argmax(dim=1, keepdim=True)
-                        q_next = th.gather(q_next_target, 1, pick)
-                    else:
-                        q_next = q_next_target.max(dim=1, keepdim=True).values
-                    target = batch.rewards + (1 - batch.dones) * self.gamma * q_next
-                q = th.gather(self.q_net(batch.observations), 1, batch.actions.long())
-                if self.loss_kind == "mse":
-                    loss = F.mse_loss(q, target)
-                else:
-                    loss = F.smooth_l1_loss(q, target)
-                self.policy.optimizer.zero_grad()
-                loss.backward()
-                if self.max_grad_norm and np.isfinite(self.max_grad_norm):
-                    th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
-                self.policy.optimizer.step()
-            self._n_updates += gradient_steps
-
-    return OriginalDQN
-
-
 def make_dqn(env: gym.Env, rng: np.random.Generator, config: DQNConfig) -> _SB3Agent:
+    from fml.agents.dqn import OriginalDQN
+
     seed = setup_torch(rng, config.torch_threads)
     boltz = config.exploration == "boltzmann"
-    model = _dqn_class()(
+    model = OriginalDQN(
         "MlpPolicy", env, learning_rate=config.learning_rate, buffer_size=config.buffer_size,
         learning_starts=config.learning_starts, batch_size=config.batch_size, tau=config.tau,
         gamma=config.gamma, train_freq=config.train_freq, gradient_steps=1,
@@ -184,12 +130,10 @@ def make_dqn(env: gym.Env, rng: np.random.Generator, config: DQNConfig) -> _SB3A
         exploration_final_eps=0.0 if boltz else config.exploration_final_eps,
         max_grad_norm=config.max_grad_norm or float("inf"),
         policy_kwargs={"net_arch": list(config.net_arch)}, seed=seed, device="cpu", verbose=0,
+        boltzmann=boltz, boltzmann_tau=config.boltzmann_tau,
+        boltzmann_rng=np.random.default_rng(int(rng.integers(0, 2**31 - 1))),
+        double_q=config.double_q, loss=config.loss,
     )  # fmt: skip
-    model.boltzmann = boltz
-    model.boltzmann_tau = config.boltzmann_tau
-    model.boltzmann_rng = np.random.default_rng(int(rng.integers(0, 2**31 - 1)))
-    model.double_q = config.double_q
-    model.loss_kind = config.loss
     return _SB3Agent(env, model)
 
 

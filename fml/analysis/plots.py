@@ -17,16 +17,27 @@ from fml.analysis.tables import resolve_folder
 sns.set_theme(style="whitegrid", context="notebook")
 
 
+def stamp_line(scale: str, **facts: object) -> str:
+    """The line every figure and table carries: ``fml · scale default · steps 5000 · seeds [0, 1]``."""
+    return " · ".join(["fml", f"scale {scale}", *(f"{k} {v}" for k, v in facts.items())])
+
+
 def save(
-    fig, name: str, folder: str | Path | None = None, formats: Sequence[str] = ("png", "pdf")
-) -> list[Path]:
-    """Write ``fig`` as ``<folder>/<name>.<fmt>`` (folder default: the project's figures/)."""
+    fig, name: str, folder: str | Path | None = None, formats: Sequence[str] = ("png", "pdf"),
+    stamp: str = "",
+) -> list[Path]:  # fmt: skip
+    """Write ``fig`` as ``<folder>/<name>.<fmt>`` (folder default: the interactive scale's, under
+    the git-ignored results/); ``stamp`` (see :func:`stamp_line`) is printed small in the bottom
+    right corner and stored in the file's metadata."""
     folder = resolve_folder(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    if stamp:
+        fig.text(0.995, 0.002, stamp, ha="right", va="bottom", fontsize=6, color="0.45")
     paths = []
     for fmt in formats:
         p = folder / f"{name}.{fmt}"
-        fig.savefig(p, dpi=130, bbox_inches="tight")
+        meta = {"Description" if fmt == "png" else "Subject": stamp} if stamp else None
+        fig.savefig(p, dpi=130, bbox_inches="tight", metadata=meta)
         paths.append(p)
     return paths
 

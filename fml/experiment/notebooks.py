@@ -3,7 +3,9 @@
 ``params/<notebook>/<scale>.yaml`` (scales: smoke, default, paper) hold each notebook's parameters.
 Keys are checked against the notebook's ``parameters`` cell before anything runs (papermill alone
 would silently ignore a misspelled one). Executed copies go to ``results/notebooks/`` (git-ignored);
-figures and tables to ``figures/``.
+figures and tables to the scale's folder (``paths.SCALE_FIGURES``: ``figures/`` for paper scale,
+``figures/default/`` for the default scale, the git-ignored ``results/figures/<scale>/``
+otherwise), each stamped with its scale, steps and seeds.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR, RESULTS_DIR
+from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR, RESULTS_DIR, SCALE_FIGURES
 from fml.settings import ConfigError, unknown_key_error
 
 NOTEBOOKS = ("00_quickstart", "01_model_accuracy", "02_planner_comparison", "03_benchmark")
@@ -74,6 +76,9 @@ def run_notebook(
         if key not in accepted:
             raise unknown_key_error(key, list(accepted), f"{name} overrides")
     params.update(overrides or {})
+    # figures know their scale: each scale writes to its own folder (paths.SCALE_FIGURES)
+    params.setdefault("scale", scale)
+    params.setdefault("figures_dir", str(SCALE_FIGURES[scale]))
     out = Path(out_dir) if out_dir else EXECUTED_DIR
     out.mkdir(parents=True, exist_ok=True)
     target = out / f"{name}.{scale}.ipynb"

@@ -114,7 +114,7 @@ class TrajectoryRecorder(gym.Wrapper):
         self._rew.append(float(reward))
         self._obs.append(np.asarray(obs, dtype=np.float64).ravel())
         if terminated or truncated:
-            from fml.analysis.model_error import Trajectory
+            from fml.types import Trajectory
 
             self.trajectories.append(
                 Trajectory(

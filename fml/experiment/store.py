@@ -99,7 +99,7 @@ class ResultsStore:
             return None
         return self.read_meta(p).get("status")
 
-    def load(self, run_ids: list[str] | None = None, with_hash: bool = True) -> pd.DataFrame:
+    def load(self, run_ids: list[str] | None = None) -> pd.DataFrame:
         """All successful runs' episodes as one tidy table (plus ``config_hash`` and ``run_id``)."""
         tables = []
         wanted = None if run_ids is None else set(run_ids)
@@ -110,11 +110,9 @@ class ResultsStore:
             if meta.get("status") != "ok":
                 continue
             df = pq.read_table(p).to_pandas()
-            if with_hash:
-                df["config_hash"] = meta.get("config_hash")
-                df["run_id"] = p.stem
+            df["config_hash"] = meta.get("config_hash")
+            df["run_id"] = p.stem
             tables.append(df)
         if not tables:
-            extra = ["config_hash", "run_id"] if with_hash else []
-            return pd.DataFrame(columns=EPISODE_COLUMNS + extra)
+            return pd.DataFrame(columns=EPISODE_COLUMNS + ["config_hash", "run_id"])
         return pd.concat(tables, ignore_index=True)

@@ -7,7 +7,7 @@ shows is reachable from tests.
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -15,12 +15,39 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from fml.agents import space_kind
-from fml.analysis.model_error import Trajectory, fit_model, open_loop_error, supported_horizon
+from fml.analysis.model_error import supported_horizon
 from fml.envs import make_env, resolve
 from fml.experiment.planning import evaluate_planner
 from fml.experiment.train import RunResult, prepare, run
 from fml.models import ModelConfig
+from fml.models.evaluation import fit_model, history_at, open_loop_error
 from fml.planners import PLANNERS
+from fml.types import Trajectory
+
+# -- tables computed inside notebooks, saved (and reused) beside their figures ----------------------
+
+
+def cached_frames(
+    names: Sequence[str], folder: str | None, facts: Mapping[str, Any],
+    compute: Callable[[], Any], stamp: str = "", reuse: bool = False,
+) -> Any:  # fmt: skip
+    """The tables a notebook computes, saved as ``<folder>/<name>.csv`` (with a ``.json`` of the
+    ``facts`` they came from). With ``reuse``, tables saved from exactly these ``facts`` are read
+    instead of computed, so that a scale's figures regenerate without computing. ``compute``
+    returns one frame or a tuple of ``len(names)`` frames; so does this function."""
+    from fml.analysis.tables import load_frame, save_frame
+
+    facts = dict(facts)
+    if reuse:
+        found = [load_frame(n, folder, facts) for n in names]
+        if all(f is not None for f in found):
+            return found[0] if len(names) == 1 else tuple(found)
+    out = compute()
+    frames = (out,) if len(names) == 1 else tuple(out)
+    for name, frame in zip(names, frames, strict=True):
+        save_frame(frame, name, folder, stamp, facts)
+    return out
+
 
 # -- 00 quickstart ----------------------------------------------------------------------------------
 
@@ -122,8 +149,6 @@ def model_accuracy(
             err = open_loop_error(model, test_set, horizon, scale=scale, max_starts=max_starts,
                                   rng=np.random.default_rng(seed))  # fmt: skip
             tr = test_set[0]
-            from fml.analysis.model_error import history_at
-
             plans = np.repeat(tr.actions[None, :horizon], 100, axis=0)
             h = history_at(tr, 0, cfg.memory)
             t0 = time.perf_counter()

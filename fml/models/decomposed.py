@@ -54,12 +54,13 @@ class ModelConfig:
     """Keyword arguments for the regressor's constructor (sklearn defaults when empty)."""
     termination: Literal["reward_zero", "learned", "none"] = "reward_zero"
     """How episode ends are modelled: the original's zero reward, a learned classifier, or not."""
-    tree_builder: Literal["exact", "replay", "sklearn"] = implementation("exact")
+    tree_builder: Literal["strict", "replay", "sklearn"] = implementation("strict")
     """How default decision trees are grown: by fml's builder (:mod:`fml.models.cart`), sharing
-    sorted inputs between targets and refits, or by scikit-learn itself. ``exact``: sklearn's
-    trees (structure, thresholds, values, so predictions) bit for bit; ``replay``: every node
-    field too (impurity included), slower (``cart.build_tree``'s ``order`` strict/replay). Other
-    regressors use their own ``fit``."""
+    sorted inputs between targets and refits, or by scikit-learn itself. ``strict`` (the
+    default): sklearn's trees (structure, thresholds, values, so predictions) bit for bit;
+    ``replay``: every node field too (impurity included), slower — the builder's modes of the
+    same names (``cart.build_tree``'s ``order``). Other regressors use their own ``fit``. An
+    implementation choice: it changes no result and is not part of a run's identity."""
     compiled: bool = implementation(True)
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
     rollout_threads: int = implementation(1)
@@ -163,7 +164,7 @@ class DecomposedForwardModel:
     # -- fitting -------------------------------------------------------------------------------
     @property
     def _order(self) -> str:
-        return {"exact": "strict", "replay": "replay"}[self.config.tree_builder]
+        return self.config.tree_builder  # the builder mode: "strict" or "replay"
 
     @property
     def uses_exact_builder(self) -> bool:

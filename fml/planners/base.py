@@ -71,6 +71,16 @@ def check_common(config) -> None:
         raise ValueError(f"population must be >= 1, got {config.population}")
 
 
+def shifted(seq: np.ndarray, last: np.ndarray, axis: int = 0) -> np.ndarray:
+    """``seq`` one decision later: its first step along ``axis`` dropped, ``last`` (one step along
+    ``axis``) appended. The warm start every planner carries between decisions: a plan ``(H, A)``,
+    a distribution's per-step parameters ``(H, ...)``, or elite plans ``(n, H, A)`` with
+    ``axis=1``."""
+    keep = [slice(None)] * seq.ndim
+    keep[axis] = slice(1, None)
+    return np.concatenate([seq[tuple(keep)], last], axis=axis)
+
+
 def best_of(
     plans: np.ndarray, scores: np.ndarray, roll: Rollout
 ) -> tuple[np.ndarray, float, Rollout]:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fml.planners.base import PLANNERS, best_of, check_common, evaluate, population_for
+from fml.planners.base import best_of, check_common, evaluate, population_for, shifted
 from fml.types import ActionSpec, ForwardModel, History, Plan
 
 
@@ -103,13 +103,13 @@ class CEM:
     def _shift(self, rng: np.random.Generator) -> None:
         c, s = self.config, self.spec
         if s.discrete:
-            self.probs = np.concatenate([self.probs[1:], np.full((1, s.n), 1.0 / s.n)])
+            self.probs = shifted(self.probs, np.full((1, s.n), 1.0 / s.n))
         else:
-            self.mean = np.concatenate([self.mean[1:], ((s.low + s.high) / 2.0)[None]])
-            self.std = np.concatenate([self.std[1:], (c.init_std * (s.high - s.low))[None]])
+            self.mean = shifted(self.mean, ((s.low + s.high) / 2.0)[None])
+            self.std = shifted(self.std, (c.init_std * (s.high - s.low))[None])
         if self._elites is not None:  # shifted elites, last step from the new distribution
             tail = self._sample(len(self._elites), rng)[:, -1:]
-            self._elites = np.concatenate([self._elites[:, 1:], tail], axis=1)
+            self._elites = shifted(self._elites, tail, axis=1)
 
     def _sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
         c, s = self.config, self.spec
@@ -155,12 +155,3 @@ class CEM:
         actions, score, sub = best
         self._shift(rng)
         return Plan(actions, score, steps, plans, scores, sub)
-
-
-PLANNERS.register(
-    "cem",
-    lambda spec, config: CEM(spec, config),
-    CEMConfig,
-    "cross-entropy method over plans with iCEM refinements (coloured noise, kept elites, shift)",
-    spaces=("discrete", "box"),
-)

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fml.planners.base import PLANNERS
 from fml.types import ActionSpec, ForwardModel, History, Plan
 
 
@@ -140,12 +139,3 @@ class MCTS:
         score = best_first.q if best_first is not None else -np.inf
         plan = np.asarray(actions, dtype=np.float64).reshape(-1, 1)
         return Plan(plan, float(score), used)
-
-
-PLANNERS.register(
-    "mcts",
-    lambda spec, config: MCTS(spec, config),
-    MCTSConfig,
-    "open-loop UCT over action sequences (discrete actions); depth grows with the budget",
-    spaces=("discrete",),
-)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fml.planners.base import PLANNERS, check_common, evaluate, population_for
+from fml.planners.base import check_common, evaluate, population_for, shifted
 from fml.types import ActionSpec, ForwardModel, History, Plan
 
 
@@ -90,14 +90,5 @@ class MPPI:
                 self.mean = np.clip(np.tensordot(w, plans, axes=1), s.low, s.high)
                 score = float(w[finite] @ scores[finite])
         actions = self.mean.copy()
-        self.mean = np.concatenate([self.mean[1:], ((s.low + s.high) / 2.0)[None]])
+        self.mean = shifted(self.mean, ((s.low + s.high) / 2.0)[None])
         return Plan(actions, score, steps, plans, scores, None)
-
-
-PLANNERS.register(
-    "mppi",
-    lambda spec, config: MPPI(spec, config),
-    MPPIConfig,
-    "model predictive path integral control (box actions)",
-    spaces=("box",),
-)

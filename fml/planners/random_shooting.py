@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from fml.planners.base import (
-    PLANNERS,
     best_of,
     check_common,
     evaluate,
@@ -57,12 +56,3 @@ class RandomShooting:
         scores, roll = evaluate(model, history, plans, c.discount)
         best, score, sub = best_of(plans, scores, roll)
         return Plan(best, score, plans.shape[0] * c.horizon, plans, scores, sub)
-
-
-PLANNERS.register(
-    "random_shooting",
-    lambda spec, config: RandomShooting(spec, config),
-    RandomShootingConfig,
-    "best of uniformly random plans",
-    spaces=("discrete", "box"),
-)

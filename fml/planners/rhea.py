@@ -20,8 +20,8 @@ from typing import Literal
 
 import numpy as np
 
-from fml.planners.base import PLANNERS, clip_plans, evaluate, population_for, random_plans
-from fml.types import ActionSpec, ForwardModel, History, Plan, Rollout
+from fml.planners.base import best_of, clip_plans, evaluate, population_for, random_plans, shifted
+from fml.types import ActionSpec, ForwardModel, History, Plan
 
 
 @dataclass(frozen=True)
@@ -95,7 +95,7 @@ class RHEA:
         if self._best is None or not c.shift:
             return random_plans(self.spec, rng, 1, c.horizon)[0]
         tail = random_plans(self.spec, rng, 1, 1)[0]
-        return np.concatenate([self._best[1:], tail], axis=0)
+        return shifted(self._best, tail)
 
     def _mutate(self, plans: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         c = self.config
@@ -145,12 +145,9 @@ class RHEA:
                     children[: c.elitism] = pop[elite]
             child_scores, roll = evaluate(model, history, children, c.discount)
             steps += children.shape[0] * children.shape[1]
-            i = int(np.argmax(child_scores))
-            if best_plan is None or child_scores[i] > best_score:
-                best_plan, best_score = children[i].copy(), float(child_scores[i])
-                best_roll = Rollout(
-                    roll.states[i : i + 1], roll.rewards[i : i + 1], roll.terminated[i : i + 1]
-                )
+            cand = best_of(children, child_scores, roll)
+            if best_plan is None or cand[1] > best_score:
+                best_plan, best_score, best_roll = cand
             pop, scores = children, child_scores
         assert best_plan is not None
         self._best = best_plan
@@ -162,12 +159,3 @@ class RHEA:
             scores=scores,
             rollout=best_roll,
         )
-
-
-PLANNERS.register(
-    "rhea",
-    lambda spec, config: RHEA(spec, config),
-    RHEAConfig,
-    "rolling horizon evolution; defaults are the original study's (1 generation, no elitism)",
-    spaces=("discrete", "box"),
-)

@@ -6,3 +6,4 @@ seeds: [0, 1, 2, 3, 4]
 horizon: 40
 max_starts: 200
 source_params: {dfm: {}}
+reuse: true  # tables saved from these parameters are read, not recomputed

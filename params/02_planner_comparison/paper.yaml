@@ -7,3 +7,4 @@ horizon: 40
 sweep_task: CartPole-v1
 horizons: [5, 10, 20, 40, 80]
 sweep_steps: 20000
+reuse: true  # tables saved from these parameters are read, not recomputed
