@@ -88,7 +88,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     (out / "run.json").write_text(json.dumps(meta, indent=2, default=str) + "\n")
-    last10 = last_n_mean(result.episodes).iloc[0] if len(result.episodes) else float("nan")
+    pooled = last_n_mean(result.episodes) if len(result.episodes) else None
+    # nan when no episode finished (the budget cut the first one)
+    last10 = float(pooled.iloc[0]) if pooled is not None and len(pooled) else float("nan")
     split = ", ".join(
         f"{k} {v:.1f}s" for k, v in result.timings.items() if k in ("plan", "fit", "env")
     )

@@ -22,7 +22,7 @@ EXPECTED_FIGURES = {
     "01_model_accuracy": ["01_state_error_vs_depth.png", "01_reward_error_vs_depth.png",
                           "01_fit_predict_time.png"],
     "02_planner_comparison": ["02_planners.png", "02_rhea_horizon.png"],
-    "03_benchmark": ["03_learning_curves.png", "03_learning_curves.pdf", "table2.md",
+    "03_benchmark": ["03_learning_curves.png", "03_learning_curves.pdf", "table2.md", "sample_efficiency.png",
                      "table2.csv", "table2.tex"],
 }  # fmt: skip
 
@@ -114,3 +114,26 @@ def test_a_smoke_run_changes_no_tracked_file(tmp_path):
     run_notebook("00_quickstart", "smoke", out_dir=tmp_path)
     assert _tracked_state() == before
     assert (SCALE_FIGURES["smoke"] / "00_learning_curve.png").exists()
+
+
+@pytest.mark.slow
+def test_paper_scale_benchmark_regenerates_from_a_stored_fixture_without_computing(tmp_path):
+    import hashlib
+
+    import pandas as pd
+
+    fixture = PROJECT_ROOT / "tests" / "fixtures"
+    store = fixture / "store"
+
+    def digest():
+        return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in store.glob("*")}
+
+    before = digest()
+    figs = tmp_path / "figures"
+    run_notebook("03_benchmark", "paper", out_dir=tmp_path, overrides={
+        "sweep_files": [str(fixture / "paper-fixture.yaml")], "figures_dir": str(figs)})  # fmt: skip
+    assert digest() == before  # nothing computed, nothing written to the store
+    table = pd.read_csv(figs / "table2.csv")
+    assert set(table["agent"]) == {"random", "dfm"} and (table["runs"] == 2).all()
+    assert (figs / "03_learning_curves.png").exists()
+    assert "scale paper" in json.loads((figs / "table2.json").read_text())["stamp"]

@@ -100,3 +100,10 @@ def test_cli_lists_envs_and_agents(tmp_path):
     assert p.returncode == 0 and "fml/AcrobotHeight-v1" in p.stdout
     p = _cli("agents", cwd=tmp_path)
     assert p.returncode == 0 and "horizon (int) = 40" in p.stdout
+
+
+def test_cli_train_shorter_than_one_episode_reports_nan(tmp_path):
+    p = _cli("train", "--env", "Pendulum-v1", "--agent", "random", "--steps", "50", "--out",
+             str(tmp_path / "r"), "--quiet", cwd=tmp_path)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip().splitlines()[-1] == "last10_mean=nan"

@@ -4,6 +4,7 @@ paper's values; written as Markdown, CSV and LaTeX."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,126 @@ def table2(episodes: pd.DataFrame, n: int = 10, seed: int = 0) -> pd.DataFrame:
                      "ci_low": lo, "ci_high": hi, "iqm": iqm(s),
                      "paper": paper.get((task, agent), np.nan)})  # fmt: skip
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+RANDOM_PLAY = {
+    "CartPole-v1": 22.74,
+    "fml/AcrobotHeight-v1": -827.67,
+    "LunarLander-v3": -198.91,
+    "Pendulum-v1": -1237.86,
+    "Swimmer-v5": -0.21,
+}
+"""Mean episode return of uniform random play per task (``train("random", task, 20000, seed=0)``,
+finished episodes): the bottom of each task's return range for the equivalence margins."""
+
+MARGIN_FRACTION = 0.10
+"""A cell reproduces when the 95% CI of ours - original lies within +-this fraction of the task's
+return range (random play to the best agent of the table, ours or the original's)."""
+
+REPRODUCTION_COLUMNS = [
+    "task", "agent", "runs", "last10_mean", "ci_low", "ci_high", "iqm", "paper", "orig_runs",
+    "orig_mean", "orig_ci_low", "orig_ci_high", "diff", "diff_ci_low", "diff_ci_high",
+    "welch_p", "margin", "verdict",
+]  # fmt: skip
+
+
+def _diff_ci(a: np.ndarray, b: np.ndarray, seed: int, n_boot: int) -> tuple[float, float]:
+    """Percentile bootstrap CI of mean(a) - mean(b), resampling each side independently."""
+    rng = np.random.default_rng(seed)
+    da = rng.choice(a, size=(n_boot, a.size)).mean(axis=1)
+    db = rng.choice(b, size=(n_boot, b.size)).mean(axis=1)
+    lo, hi = np.percentile(da - db, [2.5, 97.5])
+    return float(lo), float(hi)
+
+
+def verdict(diff_lo: float, diff_hi: float, margin: float, runs: int, orig_runs: int) -> str:
+    """*reproduced* (the CI of the difference lies within +-margin), *better* / *worse* (it lies
+    above / below zero, not within the margin), else *inconclusive*; *too few runs* below two on
+    either side."""
+    if runs < 2 or orig_runs < 2 or not np.isfinite(margin):
+        return "too few runs"
+    if -margin <= diff_lo and diff_hi <= margin:
+        return "reproduced"
+    if diff_lo > 0:
+        return "better"
+    if diff_hi < 0:
+        return "worse"
+    return "inconclusive"
+
+
+def reproduction_table(
+    episodes: pd.DataFrame, original: pd.DataFrame, n: int = 10, seed: int = 0,
+    n_boot: int = 2000,
+) -> pd.DataFrame:  # fmt: skip
+    """Table II against the original runs, per task and agent: ours (mean of each run's last
+    ``n`` episodes, 95% bootstrap CI over runs, IQM), the paper's value, the original's runs
+    recomputed from the shipped episodes (mean, CI), the difference ours - original with its
+    bootstrap CI and Welch's test, the equivalence margin and a :func:`verdict`."""
+    from scipy.stats import ttest_ind
+
+    base = table2(episodes, n=n, seed=seed)
+    ours = run_scores(episodes, n=n)
+    orig = run_scores(original, n=n) if len(original) else pd.Series(dtype=float)
+    best: dict[str, float] = {}
+    for (task, _agent), v in list(ours.groupby(level=["task", "agent"]).mean().items()) + list(
+        orig.groupby(level=["task", "agent"]).mean().items()
+    ):
+        best[task] = max(best.get(task, -np.inf), float(v))
+    rows = []
+    for r in base.itertuples(index=False):
+        a = ours.xs((r.task, r.agent), level=("task", "agent")).to_numpy()
+        try:
+            b = orig.xs((r.task, r.agent), level=("task", "agent")).to_numpy()
+        except KeyError:
+            b = np.array([])
+        row = r._asdict()
+        lo_b, hi_b = bootstrap_ci(b, seed=seed) if b.size else (np.nan, np.nan)
+        if a.size >= 2 and b.size >= 2:
+            d_lo, d_hi = _diff_ci(a, b, seed, n_boot)
+            p = float(ttest_ind(a, b, equal_var=False).pvalue)
+        else:
+            d_lo = d_hi = p = np.nan
+        rand = RANDOM_PLAY.get(r.task, np.nan)
+        margin = MARGIN_FRACTION * (best.get(r.task, np.nan) - rand)
+        diff = float(a.mean() - b.mean()) if b.size else np.nan
+        row.update(orig_runs=int(b.size), orig_mean=float(b.mean()) if b.size else np.nan,
+                   orig_ci_low=lo_b, orig_ci_high=hi_b, diff=diff, diff_ci_low=d_lo,
+                   diff_ci_high=d_hi, welch_p=p, margin=margin,
+                   verdict=verdict(d_lo, d_hi, margin, a.size, b.size) if b.size
+                   else "no original")  # fmt: skip
+        rows.append(row)
+    return pd.DataFrame(rows, columns=REPRODUCTION_COLUMNS)
+
+
+SAMPLE_EFFICIENCY_STEPS = (5_000, 10_000, 20_000, 50_000, 100_000)
+"""Training steps at which :func:`sample_efficiency` scores every run."""
+
+
+def sample_efficiency(
+    episodes: pd.DataFrame, at: Sequence[int] = SAMPLE_EFFICIENCY_STEPS, n: int = 10,
+    seed: int = 0,
+) -> pd.DataFrame:  # fmt: skip
+    """Mean return (95% bootstrap CI over runs) of each task and agent after ``at`` training
+    steps: a run's score at ``S`` is Table II's metric truncated there, the mean of its last
+    ``n`` finished episodes that ended by step ``S``. Runs shorter than ``S`` do not count there.
+    Columns: task, agent, steps, runs, mean, ci_low, ci_high."""
+    rows = []
+    done = episodes[~episodes["cut"].astype(bool)] if "cut" in episodes else episodes
+    length = episodes.groupby(["task", "agent", "seed"])["step"].max()
+    for S in at:
+        long_enough = length[length >= S].index
+        sub = done[done["step"] <= S].set_index(["task", "agent", "seed"])
+        sub = sub[sub.index.isin(long_enough)].reset_index()
+        if not len(sub):
+            continue
+        scores = run_scores(sub, n=n)
+        for (task, agent), s in scores.groupby(level=["task", "agent"]):
+            v = s.to_numpy()
+            lo, hi = bootstrap_ci(v, seed=seed)
+            rows.append({"task": task, "agent": agent, "steps": int(S), "runs": len(v),
+                         "mean": float(v.mean()), "ci_low": lo, "ci_high": hi})  # fmt: skip
+    return pd.DataFrame(rows, columns=["task", "agent", "steps", "runs", "mean", "ci_low",
+                                       "ci_high"])  # fmt: skip
 
 
 def to_markdown(df: pd.DataFrame, digits: int = 2) -> str:

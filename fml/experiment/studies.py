@@ -49,6 +49,35 @@ def cached_frames(
     return out
 
 
+# -- 03 benchmark -----------------------------------------------------------------------------------
+
+
+def benchmark_runs(
+    sweeps: Sequence[str | Mapping[str, Any]], compute: bool = True, n_jobs: int | None = None,
+) -> tuple[pd.DataFrame, str]:  # fmt: skip
+    """The episodes of every run of ``sweeps`` (files or mappings) and a summary.
+
+    ``compute=True`` runs what the store lacks (resumable). ``compute=False`` computes nothing:
+    the stored runs are read, and the missing ones are listed with their estimated cost (the
+    paper-scale reproduction from committed runs)."""
+    from fml.experiment.config import load_sweep
+    from fml.experiment.store import ResultsStore
+    from fml.experiment.sweep import estimate_sweep, sweep
+
+    frames, texts = [], []
+    for src in sweeps:
+        if compute:
+            report = sweep(src, n_jobs=n_jobs)
+            frames.append(report.episodes())
+            texts.append(report.summary())
+            continue
+        cfg = load_sweep(src)
+        frames.append(ResultsStore(cfg.store).load([r.run_id for r in cfg.runs]))
+        texts.append(estimate_sweep(src, n_jobs=n_jobs))
+    episodes = pd.concat(frames, ignore_index=True).drop_duplicates(["run_id", "episode"])
+    return episodes, "\n".join(texts)
+
+
 # -- 00 quickstart ----------------------------------------------------------------------------------
 
 

@@ -377,7 +377,8 @@ def rollout(
         kernel = _rollout_serial
     else:
         kernel = _rollout_parallel
-        numba.set_num_threads(threads if threads > 0 else numba.config.NUMBA_NUM_THREADS)
+        most = numba.config.NUMBA_NUM_THREADS  # the cores this process may use
+        numba.set_num_threads(min(threads, most) if threads > 0 else most)
     kernel(
         np.ascontiguousarray(obs_hist, dtype=np.float64),
         np.ascontiguousarray(act_hist, dtype=np.float64),

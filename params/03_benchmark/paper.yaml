@@ -1,8 +1,6 @@
-# the full protocol: 10 seeds x 100,000 steps (resumable through the results store)
-tasks: [CartPole-v1, fml/AcrobotHeight-v1, LunarLander-v3, Pendulum-v1, Swimmer-v5]
-agents: {dfm: {}, dqn: {}, sarsa: {}, cem: {}, naf: {}, ppo: {}, sac: {}}
-seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
-steps: 100000
-store: results/benchmark-paper
+# the full protocol, from the committed paper-scale runs (results/paper/): nothing is computed;
+# runs the store lacks are listed with their estimated cost (run them: bash tools/paper_sweep.sh)
+sweep_files: [params/sweeps/paper.yaml, params/sweeps/paper-more.yaml]
+compute: false
 n_jobs: 2
 n_boot: 1000
