@@ -171,6 +171,10 @@ def _cmd_store(args: argparse.Namespace) -> int:
 
     store = ResultsStore(Path(args.dir) if args.dir else RESULTS_DIR)
     index = store.index()
+    if args.csv:
+        table = store.load()
+        table.to_csv(args.csv, index=False)  # compressed when the name ends in .gz
+        print(f"wrote {len(table)} episodes of {table['run_id'].nunique()} runs to {args.csv}")
     with pd.option_context("display.width", 160, "display.max_columns", 20,
                            "display.max_colwidth", 60):  # fmt: skip
         print(index.drop(columns=["created"]).to_string(index=False) if len(index) else "empty")
@@ -222,6 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also print Table II (last-10 mean per task and agent, paper's value, mean wall s)",
     )
+    st.add_argument("--csv", metavar="FILE",
+                    help="also write every episode of every ok run to one flat CSV (.gz: gzipped)")  # fmt: skip
     st.set_defaults(func=_cmd_store)
     r = sub.add_parser("reproduce", help="run every notebook with papermill; regenerate figures/")
     r.add_argument("--scale", default="default", help="smoke | default | paper")

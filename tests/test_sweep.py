@@ -170,3 +170,15 @@ def test_store_command_prints_table2_with_wall_times(tmp_path, capsys):
     assert cells[2] == "2"  # two runs pooled
     wall = float(cells[-1])  # mean wall seconds: present, finite, non-negative (any machine)
     assert np.isfinite(wall) and wall >= 0
+
+
+def test_store_command_exports_every_episode_to_one_csv(tmp_path):
+    from fml.cli import main
+
+    spec = {"tasks": ["CartPole-v1"], "agents": {"random": {}}, "seeds": [0, 1], "steps": 200,
+            "store": str(tmp_path / "store")}  # fmt: skip
+    assert sweep(spec, n_jobs=1, progress=False).ok
+    out = tmp_path / "all.csv.gz"
+    assert main(["store", str(tmp_path / "store"), "--csv", str(out)]) == 0
+    flat = pd.read_csv(out)
+    assert flat["run_id"].nunique() == 2 and flat.groupby("seed")["length"].sum().eq(200).all()
