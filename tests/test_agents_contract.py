@@ -116,23 +116,17 @@ def _interleaving_callback(agent_name, probe):
     if AGENTS.get(agent_name).factory.__module__.endswith("sb3"):
         from stable_baselines3.common.callbacks import BaseCallback
 
+        from fml.agents.sb3 import _SB3Agent
+
         class Probe(BaseCallback):
             def _on_step(self):
                 if self.num_timesteps % 7 == 0:
-                    wrapper.predict(probe, deterministic=False)
-                    wrapper.predict(probe, deterministic=True)
+                    acting = _SB3Agent(self.training_env, self.model)  # the adapter's predict
+                    acting.predict(probe, deterministic=False)
+                    acting.predict(probe, deterministic=True)
                 return True
 
-        holder = {}
-
-        class Wrapper:
-            def predict(self, *a, **k):
-                return holder["agent"].predict(*a, **k)
-
-        wrapper = Wrapper()
-        return Probe(), holder
-
-    holder = {}
+        return Probe()
 
     def cb(agent, step):
         if step % 7 == 0:
@@ -140,24 +134,15 @@ def _interleaving_callback(agent_name, probe):
             agent.predict(probe, deterministic=True)
         return True
 
-    return cb, holder
+    return cb
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("agent, task", CASES)
-def test_predict_calls_leave_training_untouched(agent, task, monkeypatch):
+def test_predict_calls_leave_training_untouched(agent, task):
     plain = _trained(agent, task, steps=300).episodes
     probe = _probe_observations(task, 2)[1]
-    cb, holder = _interleaving_callback(agent, probe)
-    if holder is not None and AGENTS.get(agent).factory.__module__.endswith("sb3"):
-        import fml.agents.sb3 as sb3
-
-        original = sb3._SB3Agent.__init__
-
-        def keep(self, env, model):
-            original(self, env, model)
-            holder["agent"] = self
-
-        monkeypatch.setattr(sb3._SB3Agent, "__init__", keep)
-    probed = _trained(agent, task, steps=300, callback=cb).episodes
+    probed = _trained(
+        agent, task, steps=300, callback=_interleaving_callback(agent, probe)
+    ).episodes
     pd.testing.assert_frame_equal(plain, probed)
