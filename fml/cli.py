@@ -66,16 +66,61 @@ def _cmd_agents(args: argparse.Namespace) -> int:
     return 0
 
 
+def parse_every(text: str | None, key: str = "--checkpoint-every") -> tuple[int | None, float]:
+    """``--checkpoint-every``: ``N`` steps, or a wall time ``5m``/``300s``/``1h``, as
+    ``(every_steps, every_seconds)``; ``0`` turns checkpoints off (``(0, 0)``)."""
+    import re
+
+    if text is None:
+        return None, 300.0
+    m = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([hms])\s*", text)
+    if m:
+        secs = float(m.group(1)) * {"h": 3600, "m": 60, "s": 1}[m.group(2)]
+        if secs <= 0:
+            raise ConfigError(f"{key}: a wall time must be positive, got {text!r}")
+        return None, secs
+    if re.fullmatch(r"\s*\d+\s*", text):
+        n = int(text)
+        return (0, 0.0) if n == 0 else (n, 300.0)
+    raise ConfigError(f"{key}: expected a step count (e.g. 10000), a time (5m, 300s) or 0 (off), "
+                      f"got {text!r}")  # fmt: skip
+
+
+def train_checkpointing(out: Path, every: str | None, resume: bool):
+    """The checkpoint policy of ``train --out OUT``: files ``OUT/checkpoint-*.pkl``; without
+    ``resume``, checkpoints left there by an earlier run are removed first."""
+    from fml.experiment import checkpoint
+
+    steps, secs = parse_every(every)
+    if steps == 0:
+        if resume:
+            raise ConfigError("--resume needs checkpoints; drop --checkpoint-every 0")
+        return None
+    if not resume and checkpoint.checkpoints(out):
+        print(f"removing the checkpoints of an earlier run in {out} (pass --resume to continue it)")
+        checkpoint.clear(out)
+    if resume and not checkpoint.checkpoints(out):
+        print(f"--resume: no checkpoint in {out}; starting from the beginning")
+    return checkpoint.Checkpointing(folder=out, every_steps=steps, every_seconds=secs)
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
     from fml.analysis.metrics import last_n_mean
+    from fml.experiment.checkpoint import RunInterrupted
     from fml.experiment.provenance import git_commit, package_versions
     from fml.experiment.train import prepare, run
 
     params = load_agent_params(args.params) if args.params else {}
     params.update(parse_assignments(args.set))
     spec = prepare(args.agent, args.env, args.steps, args.seed, params)
-    result = run(spec, progress=not args.quiet)
     out = Path(args.out)
+    policy = train_checkpointing(out, args.checkpoint_every, args.resume)
+    try:
+        result = run(spec, progress=not args.quiet, checkpointing=policy)
+    except RunInterrupted as exc:
+        print(f"stopped at step {exc.step} of {spec.steps}; checkpoint {exc.path}; continue "
+              "with the same command and --resume")  # fmt: skip
+        return 3
     out.mkdir(parents=True, exist_ok=True)
     result.episodes.to_csv(out / "episodes.csv", index=False)
     meta = {
@@ -160,7 +205,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         return 0
     deadline = parse_deadline(args.deadline) if args.deadline else None
     report = sweep(args.file, store=store, n_jobs=args.n_jobs, scheduler=args.scheduler,
-                   progress=not args.quiet, deadline=deadline)  # fmt: skip
+                   progress=not args.quiet, deadline=deadline,
+                   checkpoint_every=parse_every(args.checkpoint_every), partial=args.partial)  # fmt: skip
     print(report.summary())
     return 0 if report.ok else 1
 
@@ -208,6 +254,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     t.add_argument("--params", help="YAML file of agent parameters (--set wins over it)")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
+    t.add_argument("--checkpoint-every", metavar="N|TIME",
+                   help="checkpoint every N steps or every TIME (5m, 300s); 0: never "
+                        "(default 5m; step-wise agents)")  # fmt: skip
+    t.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue from the newest checkpoint in --out (same config and seed)",
+    )
     t.set_defaults(func=_cmd_train)
     w = sub.add_parser("sweep", help="run or resume a sweep from a params file")
     w.add_argument("file", help="sweep params file (YAML)")
@@ -217,7 +271,16 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     w.add_argument("--estimate", action="store_true",
                    help="print the estimated cost per cell and in total; run nothing")  # fmt: skip
-    w.add_argument("--deadline", help="start no run that cannot end by then: 2h, 90m or HH:MM")
+    w.add_argument("--deadline", help="start no run that cannot end by then, and checkpoint "
+                   "and stop the running ones at it: 2h, 90m or HH:MM")  # fmt: skip
+    w.add_argument("--partial", action="store_true",
+                   help="with --deadline: start runs even if they cannot end by then (they "
+                        "checkpoint at the deadline and continue next time)")  # fmt: skip
+    w.add_argument(
+        "--checkpoint-every",
+        metavar="N|TIME",
+        help="checkpoint runs every N steps or TIME (5m); 0: never (default 5m)",
+    )
     w.set_defaults(func=_cmd_sweep)
     st = sub.add_parser("store", help="list the runs in a results store")
     st.add_argument("dir", nargs="?", help="results folder (default: results/)")

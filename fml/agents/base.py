@@ -49,6 +49,9 @@ class StepAgent:
     """True for agents whose actions do not depend on the observation by design (random)."""
     history_length: int = 1
     """Observations in the conditioning window ``predict`` keeps per environment."""
+    pause_point: Any = None
+    """Called as ``pause_point(obs)`` at the top of every training step when set (checkpoints);
+    never part of a checkpoint itself."""
 
     def __init__(self, env: gym.Env, rng: np.random.Generator):
         self.env = env
@@ -81,16 +84,26 @@ class StepAgent:
         return {}
 
     # -- the SB3-like interface ----------------------------------------------------------------
-    def learn(self, total_timesteps: int, callback: Any = None):
+    def learn(
+        self, total_timesteps: int, callback: Any = None, start_obs: np.ndarray | None = None
+    ):
         """Interact with ``env`` for ``total_timesteps`` steps, learning as it goes.
 
         ``callback(agent, step)`` is called after each step; returning ``False`` stops training.
-        Progress is shown by the training protocol's recorder.
+        Progress is shown by the training protocol's recorder. ``start_obs``: continue the
+        episode in progress from this observation (a resumed checkpoint) instead of resetting.
+        :attr:`pause_point`, when set, is called with the observation at the top of every step
+        (where a checkpoint captures the agent; it may raise to stop the run).
         """
-        obs, _ = self.env.reset()
-        obs = np.asarray(obs, dtype=np.float64).ravel()
-        self.begin_episode(obs)
+        if start_obs is None:
+            obs, _ = self.env.reset()
+            obs = np.asarray(obs, dtype=np.float64).ravel()
+            self.begin_episode(obs)
+        else:
+            obs = start_obs
         for _ in range(int(total_timesteps)):
+            if self.pause_point is not None:
+                self.pause_point(obs)
             action = self.act(obs)
             next_obs, reward, terminated, truncated, _ = self.env.step(self.spec.to_env(action))
             next_obs = np.asarray(next_obs, dtype=np.float64).ravel()

@@ -6,11 +6,15 @@ our own and stable-baselines3's alike: the agent just steps its environment, and
 - seeds the environment on its first ``reset`` with the run's seed,
 - counts steps and refuses a step past the budget (:class:`BudgetExhausted`),
 - records one row per finished episode, and the partial one the budget cuts,
-- times the environment's own ``step``/``reset``, and drives the run's progress bar.
+- times the environment's own ``step``/``reset``, and drives the run's progress bar,
+- keeps what it takes to *replay* the episode in progress (the environment generator's state
+  before its ``reset``, the reset's arguments, the actions since), so that a checkpoint can
+  restore any environment to the step (:meth:`EpisodeRecorder.snapshot`).
 """
 
 from __future__ import annotations
 
+import copy
 import time
 from typing import Any
 
@@ -43,6 +47,7 @@ class EpisodeRecorder(gym.Wrapper):
         self._ret = 0.0
         self._len = 0
         self._seeded = False
+        self._episode: dict[str, Any] = {"seed": None, "options": None, "rng": None, "actions": []}
         self._bar = tqdm(
             total=self.budget, disable=not progress, desc=desc, unit="step", mininterval=0.5
         )
@@ -51,6 +56,10 @@ class EpisodeRecorder(gym.Wrapper):
         if not self._seeded:
             seed = self.seed if seed is None else seed
             self._seeded = True
+        self._episode = {
+            "seed": seed, "options": copy.deepcopy(options), "rng": self._rng_state(),
+            "actions": [],
+        }  # fmt: skip
         t0 = time.perf_counter()
         out = self.env.reset(seed=seed, options=options)
         self.env_seconds += time.perf_counter() - t0
@@ -63,6 +72,7 @@ class EpisodeRecorder(gym.Wrapper):
         t0 = time.perf_counter()
         obs, reward, terminated, truncated, info = self.env.step(action)
         self.env_seconds += time.perf_counter() - t0
+        self._episode["actions"].append(copy.deepcopy(action))
         self.steps += 1
         self._ret += float(reward)
         self._len += 1
@@ -84,6 +94,48 @@ class EpisodeRecorder(gym.Wrapper):
         )
         self._bar.set_postfix(ep=len(self.rows), ret=f"{self._ret:.1f}", refresh=False)
         self._ret, self._len = 0.0, 0
+
+    # -- checkpoints ---------------------------------------------------------------------------
+    def _rng_state(self) -> dict[str, Any] | None:
+        rng = getattr(self.env.unwrapped, "_np_random", None)
+        return None if rng is None else copy.deepcopy(rng.bit_generator.state)
+
+    def snapshot(self) -> dict[str, Any]:
+        """Everything needed to put a fresh recorder (and its environment) where this one is."""
+        space = self.env.action_space
+        space_rng = getattr(space, "_np_random", None)
+        return {
+            "budget": self.budget, "seed": self.seed, "steps": self.steps,
+            "rows": copy.deepcopy(self.rows), "env_seconds": self.env_seconds,
+            "ret": self._ret, "len": self._len, "seeded": self._seeded,
+            "episode": copy.deepcopy(self._episode),
+            "action_space_rng": None if space_rng is None else copy.deepcopy(
+                space_rng.bit_generator.state),
+        }  # fmt: skip
+
+    def restore(self, snap: dict[str, Any]) -> np.ndarray | None:
+        """Restore :meth:`snapshot` into this (fresh) recorder: replay the episode in progress in
+        the environment and return its current observation (None if it was never reset)."""
+        if (snap["budget"], snap["seed"]) != (self.budget, self.seed):
+            raise ValueError(
+                f"checkpoint for budget {snap['budget']} and seed {snap['seed']}, "
+                f"this run has {self.budget} and {self.seed}"
+            )
+        ep = snap["episode"]
+        obs = None
+        if snap["seeded"]:
+            if ep["rng"] is not None:
+                self.env.unwrapped.np_random.bit_generator.state = copy.deepcopy(ep["rng"])
+            obs, _ = self.env.reset(seed=ep["seed"], options=copy.deepcopy(ep["options"]))
+            for action in ep["actions"]:
+                obs, *_ = self.env.step(copy.deepcopy(action))
+        if snap["action_space_rng"] is not None:
+            self.env.action_space.np_random.bit_generator.state = snap["action_space_rng"]
+        self.steps, self.rows = snap["steps"], copy.deepcopy(snap["rows"])
+        self.env_seconds, self._ret, self._len = snap["env_seconds"], snap["ret"], snap["len"]
+        self._seeded, self._episode = snap["seeded"], copy.deepcopy(ep)
+        self._bar.update(self.steps)
+        return None if obs is None else np.asarray(obs, dtype=np.float64).ravel()
 
     def finish(self) -> None:
         """Record the episode in progress (if any) as cut by the budget; close the progress bar."""

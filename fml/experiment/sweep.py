@@ -4,14 +4,22 @@
 skips every run already stored with status ``ok`` under the same config hash and seed, and runs
 the rest: in this process (``n_jobs=1``), in local worker processes (default: one per core), or on
 a Dask distributed cluster (``scheduler="tcp://host:port"``). Runs come back to this process, which
-writes each one into the store as soon as it finishes, so a killed sweep loses only the runs in
-flight. A run that raises is stored as ``failed`` with its traceback; the others go on.
+writes each one into the store as soon as it finishes. A run that raises is stored as ``failed``
+with its traceback; the others go on.
+
+Runs of step-wise agents checkpoint (every five minutes of work by default) under
+``<store>/.checkpoints/<run_id>/``, and a sweep started again continues each interrupted run from
+its checkpoint, to identical episodes (:mod:`fml.experiment.checkpoint`). At a ``deadline``, or on
+SIGTERM, running runs checkpoint and stop, and the sweep exits with a summary of what is done, in
+progress and left; the next invocation continues.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import signal
+import threading
 import time
 import traceback
 from collections.abc import Iterator, Mapping
@@ -23,6 +31,7 @@ from typing import Any
 import pandas as pd
 from tqdm.auto import tqdm
 
+from fml.experiment import checkpoint
 from fml.experiment.config import RunRequest, SweepConfig, load_sweep
 from fml.experiment.cost import estimate, store_index
 from fml.experiment.provenance import cpu_line, git_commit, lock_hash, package_versions
@@ -30,8 +39,35 @@ from fml.experiment.store import ResultsStore
 from fml.experiment.train import EPISODE_COLUMNS, prepare, run
 
 
-def execute(req: RunRequest) -> tuple[dict[str, Any], pd.DataFrame]:
-    """Run one request and never raise: ``(metadata, episodes)``; failures carry a traceback."""
+@dataclass(frozen=True)
+class RunControl:
+    """How a sweep's runs checkpoint and stop. Nothing here is part of a run's identity."""
+
+    checkpoints: Path | None = None
+    """Root of the runs' checkpoint folders (``<root>/<run_id>/``); None: no checkpoints."""
+    every_steps: int | None = None
+    """Checkpoint every this many steps; None: every ``every_seconds`` of wall time."""
+    every_seconds: float = 300.0
+    """With ``every_steps=None``: seconds of work between checkpoints."""
+    stop_at: float | None = None
+    """A ``time.time()`` at which running runs checkpoint and stop (the sweep's deadline)."""
+    stop_file: Path | None = None
+    """A file whose appearance makes running runs checkpoint and stop (SIGTERM creates it)."""
+
+    def for_run(self, run_id: str) -> checkpoint.Checkpointing | None:
+        if self.checkpoints is None:
+            return None
+        return checkpoint.Checkpointing(
+            folder=self.checkpoints / run_id, every_steps=self.every_steps,
+            every_seconds=self.every_seconds, stop_at=self.stop_at, stop_file=self.stop_file,
+        )  # fmt: skip
+
+
+def execute(
+    req: RunRequest, control: RunControl | None = None
+) -> tuple[dict[str, Any], pd.DataFrame]:
+    """Run one request and never raise: ``(metadata, episodes)``; failures carry a traceback,
+    a run stopped at a deadline has ``status="interrupted"`` and the step it checkpointed."""
     meta: dict[str, Any] = {
         "run_id": req.run_id, "task": req.task, "agent": req.agent, "seed": req.seed,
         "steps": req.steps, "params": req.params, "config": req.config,
@@ -41,7 +77,12 @@ def execute(req: RunRequest) -> tuple[dict[str, Any], pd.DataFrame]:
     }  # fmt: skip
     t0 = time.perf_counter()
     try:
-        result = run(prepare(req.agent, req.task, req.steps, req.seed, req.params))
+        spec = prepare(req.agent, req.task, req.steps, req.seed, req.params)
+        result = run(spec, checkpointing=control.for_run(req.run_id) if control else None)
+    except checkpoint.RunInterrupted as exc:
+        meta.update(status="interrupted", step=exc.step, checkpoint=str(exc.path),
+                    wall_seconds=time.perf_counter() - t0)  # fmt: skip
+        return meta, pd.DataFrame(columns=EPISODE_COLUMNS)
     except Exception as exc:  # a failed run is recorded, not fatal
         meta.update(status="failed", error=f"{type(exc).__name__}: {exc}",
                     traceback=traceback.format_exc(), wall_seconds=time.perf_counter() - t0,
@@ -61,7 +102,9 @@ class SweepReport:
     reused: list[str] = field(default_factory=list)
     failed: dict[str, str] = field(default_factory=dict)
     left: list[str] = field(default_factory=list)
-    """Runs not started because they could not finish before the deadline."""
+    """Runs not started (the deadline, or a stop request, came first)."""
+    interrupted: dict[str, int] = field(default_factory=dict)
+    """Runs stopped at the deadline or on request, with the step of their checkpoint."""
     wall_seconds: float = 0.0
 
     @property
@@ -79,8 +122,11 @@ class SweepReport:
             f"sweep {c.name!r}: {len(c.runs)} runs; ran {len(self.ran)}, reused {len(self.reused)}"
             f" from the store, failed {len(self.failed)}; {self.wall_seconds:.1f}s; store {c.store}"
         ]
+        for run_id, step in self.interrupted.items():
+            lines.append(f"  in progress (checkpointed at step {step}; continues next time): "
+                         f"{run_id}")  # fmt: skip
         if self.left:
-            lines.append(f"  left for later (would not finish before the deadline): "
+            lines.append(f"  left for later (not started before the deadline or stop): "
                          f"{len(self.left)} runs")  # fmt: skip
         for s in c.skipped:
             lines.append(f"  skipped (incompatible): {s}")
@@ -89,45 +135,97 @@ class SweepReport:
         return "\n".join(lines)
 
 
+class _Stop:
+    """A sweep's stop request: set by SIGTERM (in the sweep or its workers) through a file that
+    every run polls, so that running runs checkpoint and stop."""
+
+    def __init__(self, path: Path | None):
+        self.path = path
+        self.requested = False
+
+    def request(self, *_: Any) -> None:
+        self.requested = True
+        checkpoint.STOP_REQUESTED = True
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.path.touch()
+
+    def __enter__(self) -> _Stop:
+        self._old = None
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGTERM, self.request)
+        return self
+
+    def __exit__(self, *_: Any) -> None:
+        if self._old is not None:
+            signal.signal(signal.SIGTERM, self._old)
+        if self.path is not None:
+            self.path.unlink(missing_ok=True)
+        checkpoint.STOP_REQUESTED = False
+
+
+def pick_next(
+    queue: list[tuple[RunRequest, float]], now: float, deadline: float | None, partial: bool
+) -> int | None:
+    """The index in ``queue`` (``(request, estimated seconds left)``, longest first) of the next
+    run to start at ``now``: the first whose estimate ends by the ``deadline`` (any run while the
+    deadline is ahead, with ``partial``); None when none may start."""
+    if deadline is not None and now >= deadline:
+        return None
+    for i, (_req, secs) in enumerate(queue):
+        if deadline is None or partial or now + secs <= deadline:
+            return i
+    return None
+
+
+def _worker_init(stop_file: str | None) -> None:
+    """In each worker: SIGTERM (e.g. sent to the whole process group) requests the stop too."""
+    stop = _Stop(Path(stop_file) if stop_file else None)
+    signal.signal(signal.SIGTERM, stop.request)
+
+
 def _local(
-    todo: list[tuple[RunRequest, float]], n_jobs: int, deadline: float | None, left: list
-) -> Iterator[tuple[RunRequest, tuple]]:
-    """Run ``(request, estimated seconds)`` pairs, longest first, ``n_jobs`` at a time; with a
-    ``deadline`` (a ``time.time()``), start only runs whose estimate ends before it, and put the
-    others in ``left``."""
+    todo: list[tuple[RunRequest, float]], n_jobs: int, deadline: float | None, left: list,
+    control: RunControl, stop: _Stop, partial: bool = False,
+) -> Iterator[tuple[RunRequest, tuple]]:  # fmt: skip
+    """Run ``(request, estimated seconds left)`` pairs, longest first, ``n_jobs`` at a time; with
+    a ``deadline`` (a ``time.time()``), start only runs whose estimate ends before it (any run,
+    with ``partial``: it checkpoints at the deadline), and put the others in ``left``."""
     queue = list(todo)
 
     def next_fitting() -> RunRequest | None:
-        for i, (_req, secs) in enumerate(queue):
-            if deadline is None or time.time() + secs <= deadline:
-                return queue.pop(i)[0]
-        return None
+        i = None if stop.requested else pick_next(queue, time.time(), deadline, partial)
+        return None if i is None else queue.pop(i)[0]
 
     if n_jobs == 1:
         while (req := next_fitting()) is not None:
-            yield req, execute(req)
+            yield req, execute(req, control)
         left.extend(r for r, _ in queue)
         return
     # spawn: no fork of numba/torch thread pools; runs are submitted one by one as workers free up
-    with ProcessPoolExecutor(max_workers=n_jobs, mp_context=mp.get_context("spawn")) as pool:
+    stop_file = str(control.stop_file) if control.stop_file else None
+    with ProcessPoolExecutor(max_workers=n_jobs, mp_context=mp.get_context("spawn"),
+                             initializer=_worker_init, initargs=(stop_file,)) as pool:  # fmt: skip
         running: dict[Any, RunRequest] = {}
         while True:
             while len(running) < n_jobs and (req := next_fitting()) is not None:
-                running[pool.submit(execute, req)] = req
+                running[pool.submit(execute, req, control)] = req
             if not running:
                 break
-            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            done, _ = wait(running, return_when=FIRST_COMPLETED, timeout=5.0)
             for fut in done:
                 yield running.pop(fut), fut.result()
     left.extend(r for r, _ in queue)
 
 
-def _dask(todo: list[RunRequest], address: str) -> Iterator[tuple[RunRequest, tuple]]:
+def _dask(
+    todo: list[RunRequest], address: str, control: RunControl
+) -> Iterator[tuple[RunRequest, tuple]]:
     from distributed import Client
     from distributed import as_completed as dask_completed
 
     with Client(address) as client:
-        futures = client.map(execute, todo, pure=False)
+        futures = client.map(execute, todo, control=control, pure=False)
         owner = {f.key: req for f, req in zip(futures, todo, strict=True)}
         for fut in dask_completed(futures):
             yield owner[fut.key], fut.result()
@@ -140,12 +238,18 @@ def sweep(
     scheduler: str | None = None,
     progress: bool = True,
     deadline: float | None = None,
+    checkpoint_every: tuple[int | None, float] = (None, 300.0),
+    partial: bool = False,
 ) -> SweepReport:
     """Run (or resume) the sweep in ``source``; arguments given here win over the file's.
 
-    Runs start longest first (by :func:`fml.experiment.cost.estimate`). With a ``deadline``
-    (seconds since the epoch) no run starts whose estimate would end after it (local runs only);
-    those are listed in ``report.left``.
+    Runs start longest first (by :func:`fml.experiment.cost.estimate`, scaled by what a run's
+    checkpoint has already done). With a ``deadline`` (seconds since the epoch) no run starts
+    whose estimate would end after it (``partial``: any run starts until the deadline) and the
+    runs still going at the deadline checkpoint and stop (local runs only); not started ones are
+    in ``report.left``, stopped ones in ``report.interrupted``. SIGTERM stops the same way, at once.
+    ``checkpoint_every``: ``(steps, seconds)`` as ``train --checkpoint-every`` parses it;
+    ``(0, 0)`` turns checkpoints off.
     """
     import fml
 
@@ -157,27 +261,41 @@ def sweep(
     st.clean_partial()
     report = SweepReport(cfg)
     stored = store_index([cfg.store])
+    ck_root = Path(cfg.store) / ".checkpoints"
+    every_steps, every_seconds = checkpoint_every
+    control = RunControl(
+        checkpoints=None if every_steps == 0 else ck_root,
+        every_steps=every_steps or None, every_seconds=every_seconds or 300.0,
+        stop_at=deadline, stop_file=ck_root / f"STOP-{os.getpid()}",
+    )  # fmt: skip
     todo = []
     for req in cfg.runs:
         if st.status(req.run_id) == "ok":
             report.reused.append(req.run_id)
         else:
-            todo.append((req, estimate(req.task, req.agent, req.steps, stored).seconds))
+            secs = estimate(req.task, req.agent, req.steps, stored).seconds
+            done = checkpoint.latest_step(ck_root / req.run_id)
+            todo.append((req, secs * max(0.0, 1.0 - done / req.steps)))
     todo.sort(key=lambda pair: -pair[1])  # longest first (stable: file order among equals)
     t0 = time.perf_counter()
     bar = tqdm(total=len(todo), desc=f"sweep {cfg.name}", unit="run", disable=not progress)
     left: list[RunRequest] = []
-    if cfg.scheduler:
-        results = _dask([r for r, _ in todo], cfg.scheduler)
-    else:
-        results = _local(todo, cfg.n_jobs or os.cpu_count() or 1, deadline, left)
-    for req, (meta, episodes) in results:
-        st.write(req.run_id, episodes, meta)
-        report.ran.append(req.run_id)
-        if meta["status"] != "ok":
-            report.failed[req.run_id] = meta["error"]
-        bar.update(1)
-        bar.set_postfix(failed=len(report.failed), refresh=False)
+    with _Stop(control.stop_file) as stop:
+        if cfg.scheduler:
+            results = _dask([r for r, _ in todo], cfg.scheduler, control)
+        else:
+            results = _local(todo, cfg.n_jobs or os.cpu_count() or 1, deadline, left, control,
+                             stop, partial)  # fmt: skip
+        for req, (meta, episodes) in results:
+            if meta["status"] == "interrupted":
+                report.interrupted[req.run_id] = int(meta["step"])
+                continue
+            st.write(req.run_id, episodes, meta)
+            report.ran.append(req.run_id)
+            if meta["status"] != "ok":
+                report.failed[req.run_id] = meta["error"]
+            bar.update(1)
+            bar.set_postfix(failed=len(report.failed), refresh=False)
     bar.close()
     report.left = [r.run_id for r in left]
     report.wall_seconds = time.perf_counter() - t0
@@ -198,13 +316,18 @@ def estimate_sweep(
     todo = [r for r in cfg.runs if st.status(r.run_id) != "ok"]
     table = estimate_table(todo, stored)
     workers = cfg.n_jobs or os.cpu_count() or 1
-    secs = [estimate(r.task, r.agent, r.steps, stored).seconds for r in todo]
+    ck_root = Path(cfg.store) / ".checkpoints"
+    done = {r.run_id: checkpoint.latest_step(ck_root / r.run_id) for r in todo}
+    secs = [estimate(r.task, r.agent, r.steps, stored).seconds * (1 - done[r.run_id] / r.steps)
+            for r in todo]  # fmt: skip
+    started = [f"{rid} at step {s}" for rid, s in done.items() if s]
     with pd.option_context("display.width", 160, "display.max_columns", 20):
         body = table.to_string(index=False, float_format=lambda v: f"{v:.2f}") if len(table) else ""
     return (
         f"sweep {cfg.name!r}: {len(cfg.runs)} runs, {len(cfg.runs) - len(todo)} stored, "
         f"{len(todo)} to run\n{body}\n"
-        f"total {sum(secs) / 3600:.1f} core-hours; about {makespan(secs, workers) / 3600:.1f} h "
+        + "".join(f"in progress (checkpointed): {line}\n" for line in started)
+        + f"total {sum(secs) / 3600:.1f} core-hours; about {makespan(secs, workers) / 3600:.1f} h "
         f"wall on {workers} workers (longest first). Sources: stored = median of stored runs of "
         "the cell at this budget; scaled = stored runs at other budgets scaled by the cost law; "
         "prior = measured one-core times (fml.experiment.cost.PRIORS)"

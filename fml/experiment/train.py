@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numbers
 import time
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,7 +20,9 @@ import numpy as np
 import pandas as pd
 
 from fml.agents import AGENTS, check_agent_for, make_agent
+from fml.agents.base import StepAgent
 from fml.envs import check_task, make_env
+from fml.experiment import checkpoint
 from fml.experiment.identity import run_hash, run_id, run_identity
 from fml.experiment.recorder import BudgetExhausted, EpisodeRecorder, TrajectoryRecorder
 from fml.settings import ConfigError, as_dict
@@ -131,9 +134,62 @@ def agent_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
 
 
+def _payload(recorder: EpisodeRecorder, agent: StepAgent, obs: np.ndarray, wall: float) -> bytes:
+    hook, agent.pause_point = agent.pause_point, None
+    try:
+        state = {
+            "agent": agent, "recorder": recorder.snapshot(), "obs": obs, "wall": wall,
+            "global_rng": checkpoint.global_rng_state(),
+        }  # fmt: skip
+        return checkpoint.dumps(state, recorder)
+    finally:
+        agent.pause_point = hook
+
+
+def _header(spec: RunSpec) -> dict[str, Any]:
+    return {"run_id": spec.run_id, "identity": spec.identity, "seed": spec.seed,
+            "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}  # fmt: skip
+
+
+def _checkpointer(spec, policy, recorder, agent, t0: float, wall_before: float):
+    return checkpoint.Checkpointer(
+        policy, _header(spec),
+        capture=lambda obs: _payload(recorder, agent, obs, wall_before + time.perf_counter() - t0),
+        step_of=lambda: recorder.steps,
+    )  # fmt: skip
+
+
+def _resume(spec: RunSpec, policy: checkpoint.Checkpointing, recorder: EpisodeRecorder,
+            agent: StepAgent) -> tuple[StepAgent, np.ndarray | None, float]:  # fmt: skip
+    """The agent to train, the observation to continue from (None: start fresh) and the wall
+    seconds already spent, from the newest valid checkpoint in ``policy.folder``."""
+    found = checkpoint.latest(policy.folder) if policy.resume else None
+    if found is None:
+        return agent, None, 0.0
+    path, head, payload = found
+    diff = checkpoint.differing_keys(head.get("identity", {}), spec.identity)
+    if head.get("seed") != spec.seed:
+        diff.append("seed")
+    if diff:
+        raise ConfigError(
+            f"cannot resume {path}: it was made with a different config; differing keys: "
+            f"{', '.join(diff)} (delete the folder {policy.folder} to start afresh)"
+        )
+    state = checkpoint.loads(payload, recorder)
+    obs = recorder.restore(state["recorder"])
+    if obs is None or not np.array_equal(obs, state["obs"]):
+        raise checkpoint.CheckpointError(
+            f"{path}: replaying the episode in progress did not give the checkpointed "
+            "observation (the environment is not deterministic here)"
+        )
+    checkpoint.set_global_rng_state(state["global_rng"])
+    resumed: StepAgent = state["agent"]
+    return resumed, obs, float(state["wall"])
+
+
 def run(
     spec: RunSpec, progress: bool = False, keep_agent: bool = False,
-    callback: Any = None,
+    callback: Any = None, checkpointing: checkpoint.Checkpointing | None = None,
 ) -> RunResult:  # fmt: skip
     """Train ``spec.agent`` on ``spec.task`` for exactly ``spec.steps`` steps; record episodes.
 
@@ -141,6 +197,11 @@ def run(
     step's data as trajectories (``result.trajectories``), for notebooks that look inside.
     ``callback`` goes to the agent's ``learn`` (for SB3 agents an SB3 callback, for the others
     ``callback(agent, step)``).
+
+    ``checkpointing`` (step-wise agents; see :mod:`fml.experiment.checkpoint`): continue from the
+    newest checkpoint in its folder if there is one, write checkpoints as it says, delete them
+    when the run ends; at its ``stop_at``/``stop_file`` the run checkpoints and raises
+    :class:`~fml.experiment.checkpoint.RunInterrupted`. The episodes equal an uninterrupted run's.
     """
     env = make_env(spec.task, seed=spec.seed)
     traj = None
@@ -151,14 +212,25 @@ def run(
     )
     agent = make_agent(spec.agent, recorder, agent_rng(spec.seed), spec.config)
     t0 = time.perf_counter()
+    ck = None
+    learn_kw: dict[str, Any] = {}
+    wall_before = 0.0
     try:
-        agent.learn(total_timesteps=spec.steps, callback=callback)
+        if checkpointing is not None and not isinstance(agent, StepAgent):
+            warnings.warn(f"{spec.agent}: checkpoints are not supported for stable-baselines3 "
+                          "agents yet; running without", stacklevel=2)  # fmt: skip
+        if checkpointing is not None and not keep_agent and isinstance(agent, StepAgent):
+            agent, start_obs, wall_before = _resume(spec, checkpointing, recorder, agent)
+            ck = _checkpointer(spec, checkpointing, recorder, agent, t0, wall_before)
+            agent.pause_point = ck
+            learn_kw["start_obs"] = start_obs
+        agent.learn(total_timesteps=spec.steps - recorder.steps, callback=callback, **learn_kw)
     except BudgetExhausted:
         pass  # agents that overshoot (e.g. rollout-based SB3 ones) stop exactly at the budget
     finally:
         recorder.finish()
         env.close()
-    wall = time.perf_counter() - t0
+    wall = wall_before + time.perf_counter() - t0
     table = pd.DataFrame(recorder.rows, columns=EPISODE_COLUMNS[3:])
     table.insert(0, "seed", spec.seed)
     table.insert(0, "agent", spec.agent)
@@ -168,6 +240,12 @@ def run(
     )
     timings = {"env": recorder.env_seconds}
     timings.update(getattr(agent, "timings", dict)())
+    if ck is not None:
+        timings["checkpoint"] = ck.write_seconds
+        timings["checkpoints"] = float(len(ck.written))
+        if wall_before:
+            timings["resumed_from_seconds"] = wall_before
+        checkpoint.clear(checkpointing.folder)  # type: ignore[union-attr]
     result = RunResult(spec=spec, episodes=table, wall_seconds=wall, timings=timings)
     if keep_agent:
         assert traj is not None
