@@ -21,28 +21,40 @@ from fml.settings import ConfigError
 # (agent, task, steps, checkpoint every, kill at): every step-wise agent, and DFM on a Box2D task
 # (its world cannot be set: the episode in progress is replayed) and on a MuJoCo one
 CASES = [
-    ("dfm", "CartPole-v1", 1200, 300, 750),
-    ("dfm", "LunarLander-v3", 700, 200, 500),
-    ("dfm", "Swimmer-v5", 500, 150, 380),
-    ("sarsa", "fml/AcrobotHeight-v1", 600, 150, 380),
-    ("cem", "LunarLander-v3", 1500, 400, 1000),
-    ("naf", "Pendulum-v1", 500, 150, 380),
-    ("random", "CartPole-v1", 900, 250, 600),
+    ("dqn", "CartPole-v1", 700, 200, 500, {}),
+    ("ppo", "Pendulum-v1", 600, 128, 500, {"n_steps": 128, "batch_size": 64}),  # gSDE
+    ("ppo", "LunarLander-v3", 600, 128, 500, {"n_steps": 128, "batch_size": 64}),
+    ("sac", "Pendulum-v1", 300, 80, 200, {}),
+    ("dfm", "CartPole-v1", 1200, 300, 750, {}),
+    ("dfm", "LunarLander-v3", 700, 200, 500, {}),
+    ("dfm", "Swimmer-v5", 500, 150, 380, {}),
+    ("sarsa", "fml/AcrobotHeight-v1", 600, 150, 380, {}),
+    ("cem", "LunarLander-v3", 1500, 400, 1000, {}),
+    ("naf", "Pendulum-v1", 500, 150, 380, {}),
+    ("random", "CartPole-v1", 900, 250, 600, {}),
 ]
 
 KILLER = textwrap.dedent(
     """
-    import os, signal, sys
+    import json, os, signal, sys
     from pathlib import Path
     import fml
     from fml.experiment.checkpoint import Checkpointing
     from fml.experiment.train import prepare, run
-    agent, task, steps, every, kill_at, out = sys.argv[1:]
-    def die(agent_, step):
+    agent, task, steps, every, kill_at, out, params = sys.argv[1:]
+    def die(step):
         if step == int(kill_at):
             os.kill(os.getpid(), signal.SIGKILL)  # no cleanup, no flush: a real kill
-    spec = prepare(agent, task, int(steps), 7)
-    run(spec, checkpointing=Checkpointing(Path(out), every_steps=int(every)), callback=die)
+    callback = lambda agent_, step: die(step)
+    if agent in ("dqn", "ppo", "sac"):  # an SB3 callback for SB3 agents
+        from stable_baselines3.common.callbacks import BaseCallback
+        class Die(BaseCallback):
+            def _on_step(self):
+                die(self.model.num_timesteps)
+                return True
+        callback = Die()
+    spec = prepare(agent, task, int(steps), 7, json.loads(params))
+    run(spec, checkpointing=Checkpointing(Path(out), every_steps=int(every)), callback=callback)
     """
 )
 
@@ -52,21 +64,23 @@ def _python(*args, **kw):
 
 
 @pytest.mark.parametrize(
-    "agent,task,steps,every,kill_at", CASES, ids=[c[0] + "-" + c[1] for c in CASES]
+    "agent,task,steps,every,kill_at,params", CASES, ids=[f"{c[0]}-{c[1]}" for c in CASES]
 )
 def test_sigkill_after_second_checkpoint_then_resume_gives_identical_episodes(
-    tmp_path, agent, task, steps, every, kill_at
+    tmp_path, agent, task, steps, every, kill_at, params
 ):
     out = tmp_path / "run"
-    killed = _python("-c", KILLER, agent, task, str(steps), str(every), str(kill_at), str(out))
+    killed = _python("-c", KILLER, agent, task, str(steps), str(every), str(kill_at), str(out),
+                     json.dumps(params))  # fmt: skip
     assert killed.returncode == -9, killed.stderr[-2000:]
     left = [checkpoint.checkpoint_step(p) for p in checkpoint.checkpoints(out)]
     assert left == [every * (kill_at // every - 1), every * (kill_at // every)]  # newest two
     resumed = _python("-m", "fml", "train", "--env", task, "--agent", agent, "--steps", str(steps),
-                      "--seed", "7", "--out", str(out), "--resume", "--quiet")  # fmt: skip
+                      "--seed", "7", "--out", str(out), "--resume", "--quiet",
+                      *[f"--set={k}={v}" for k, v in params.items()])  # fmt: skip
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     got = pd.read_csv(out / "episodes.csv")
-    want = run(prepare(agent, task, steps, 7)).episodes
+    want = run(prepare(agent, task, steps, 7, params)).episodes
     pd.testing.assert_frame_equal(got, want.reset_index(drop=True), check_dtype=False)
     assert not checkpoint.checkpoints(out), "a finished run's checkpoints are deleted"
     timings = json.loads((out / "run.json").read_text())["timings"]

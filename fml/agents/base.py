@@ -83,6 +83,15 @@ class StepAgent:
         """Seconds spent in the agent's phases (e.g. planning, fitting)."""
         return {}
 
+    # -- checkpoints (fml.experiment.checkpoint) -----------------------------------------------
+    def checkpoint_state(self) -> Any:
+        """What a checkpoint pickles: the agent itself (its environment becomes a placeholder)."""
+        return self
+
+    def restore_checkpoint(self, state: Any) -> StepAgent:
+        """The agent to continue with, from :meth:`checkpoint_state`'s unpickled value."""
+        return state
+
     # -- the SB3-like interface ----------------------------------------------------------------
     def learn(
         self, total_timesteps: int, callback: Any = None, start_obs: np.ndarray | None = None

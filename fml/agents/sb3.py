@@ -27,20 +27,115 @@ from fml.paths import DATA_DIR
 from fml.settings import implementation
 
 
+_NOT_CHECKPOINTED = ("env", "_vec_normalize_env", "_logger")
+"""Model attributes a checkpoint leaves out: the environment chain (restored by replay) and the
+logger (rebuilt by ``learn``)."""
+
+
+class _NoiseWatch:
+    """``reset_noise`` of a gSDE policy that first keeps the torch generator's state on its owner
+    (a class, not a closure, so that a checkpoint can pickle it)."""
+
+    def __init__(self, owner: Any, draw: Any):
+        self.owner, self.draw = owner, draw
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"owner": None, "draw": self.draw}  # the owner re-binds itself on restore
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        import torch as th
+
+        if self.owner is not None:
+            self.owner._before_noise = th.get_rng_state()
+        return self.draw(*args, **kwargs)
+
+
 class _SB3Agent:
-    """Adapter: the Agent protocol over an SB3 model."""
+    """Adapter: the Agent protocol over an SB3 model.
+
+    Checkpoints (:mod:`fml.experiment.checkpoint`) are taken where SB3 starts collecting a
+    rollout (``on_rollout_start``: after an update, before the next step), the one point where
+    ``learn(..., reset_num_timesteps=False)`` continues exactly: the model's whole state (networks,
+    optimisers, replay or rollout buffer, exploration schedule, counters, ``_last_obs``), the
+    ``Monitor`` and ``DummyVecEnv`` wrappers' fields, and for gSDE the torch generator's state
+    before the rollout's noise draw (which resuming makes again).
+    """
 
     ignores_observations = False
+    pause_point: Any = None
+    """Called as ``pause_point(None)`` at every rollout start when set (checkpoints)."""
 
     def __init__(self, env: gym.Env, model: Any):
         self.env = env
         self.model = model
         self._acting_rng = np.random.default_rng(0)
+        self._before_noise: Any = None
+        self._watch_noise()
 
-    def learn(self, total_timesteps: int, callback: Any = None):
-        """Train for ``total_timesteps`` steps (progress is shown by the protocol's recorder)."""
-        self.model.learn(total_timesteps=int(total_timesteps), callback=callback)
+    def _watch_noise(self) -> None:
+        """Keep the torch generator's state before each gSDE noise draw (see the class doc)."""
+        policy = getattr(self.model, "policy", None)
+        if policy is None or not getattr(self.model, "use_sde", False):
+            return
+        actor = getattr(self.model, "actor", None)
+        target = actor if actor is not None else policy
+        draw = target.reset_noise
+        if isinstance(draw, _NoiseWatch):  # restored from a checkpoint: watch for this agent
+            draw = draw.draw
+        target.reset_noise = _NoiseWatch(self, draw)
+
+    def learn(
+        self, total_timesteps: int, callback: Any = None, start_obs: np.ndarray | None = None
+    ):
+        """Train for ``total_timesteps`` steps (progress is shown by the protocol's recorder);
+        ``start_obs`` not None: continue a restored checkpoint (the model keeps its own)."""
+        from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
+
+        agent = self
+
+        class _Pause(BaseCallback):
+            def _on_rollout_start(self) -> None:
+                if agent.pause_point is not None:
+                    agent.pause_point(None)
+
+            def _on_step(self) -> bool:
+                return True
+
+        cbs: Any = callback
+        if callback is not None and not isinstance(callback, BaseCallback):
+            cbs = callback = ConvertCallback(callback)  # SB3's own rule for a plain function
+        if self.pause_point is not None:
+            cbs = CallbackList([_Pause()] + ([callback] if callback is not None else []))
+        self.model.learn(total_timesteps=int(total_timesteps), callback=cbs,
+                         reset_num_timesteps=start_obs is None)  # fmt: skip
         return self
+
+    def checkpoint_state(self) -> dict[str, Any]:
+        venv = self.model.env
+        monitor = venv.envs[0]
+        return {
+            "model": {k: v for k, v in vars(self.model).items() if k not in _NOT_CHECKPOINTED},
+            "venv": {k: v for k, v in vars(venv).items() if k != "envs"},
+            "monitor": {k: v for k, v in vars(monitor).items() if k != "env"},
+            "acting_rng": self._acting_rng, "before_noise": self._before_noise,
+        }  # fmt: skip
+
+    def restore_checkpoint(self, state: dict[str, Any]) -> _SB3Agent:
+        vars(self.model).update(state["model"])
+        vars(self.model.env).update(state["venv"])
+        vars(self.model.env.envs[0]).update(state["monitor"])
+        self._acting_rng = state["acting_rng"]
+        self._before_noise = state["before_noise"]
+        self._watch_noise()
+        return self
+
+    def rewind_noise(self) -> None:
+        """After restoring the global generators: put torch's back to before the rollout's noise
+        draw, which ``learn`` makes again on resuming (gSDE only)."""
+        if self._before_noise is not None:
+            import torch as th
+
+            th.set_rng_state(self._before_noise)
 
     def predict(
         self,

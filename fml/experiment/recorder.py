@@ -47,6 +47,8 @@ class EpisodeRecorder(gym.Wrapper):
         self._ret = 0.0
         self._len = 0
         self._seeded = False
+        self.last_obs: Any = None
+        """The last observation ``reset`` or ``step`` returned (a checkpoint checks its replay)."""
         self._episode: dict[str, Any] = {"seed": None, "options": None, "rng": None, "actions": []}
         self._bar = tqdm(
             total=self.budget, disable=not progress, desc=desc, unit="step", mininterval=0.5
@@ -64,6 +66,7 @@ class EpisodeRecorder(gym.Wrapper):
         out = self.env.reset(seed=seed, options=options)
         self.env_seconds += time.perf_counter() - t0
         self._ret, self._len = 0.0, 0
+        self.last_obs = out[0]
         return out
 
     def step(self, action):
@@ -73,6 +76,7 @@ class EpisodeRecorder(gym.Wrapper):
         obs, reward, terminated, truncated, info = self.env.step(action)
         self.env_seconds += time.perf_counter() - t0
         self._episode["actions"].append(copy.deepcopy(action))
+        self.last_obs = obs
         self.steps += 1
         self._ret += float(reward)
         self._len += 1
@@ -134,6 +138,7 @@ class EpisodeRecorder(gym.Wrapper):
         self.steps, self.rows = snap["steps"], copy.deepcopy(snap["rows"])
         self.env_seconds, self._ret, self._len = snap["env_seconds"], snap["ret"], snap["len"]
         self._seeded, self._episode = snap["seeded"], copy.deepcopy(ep)
+        self.last_obs = obs
         self._bar.update(self.steps)
         return None if obs is None else np.asarray(obs, dtype=np.float64).ravel()
 

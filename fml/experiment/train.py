@@ -9,6 +9,7 @@ draws from its own generator, spawned from the same seed. The same seed gives th
 
 from __future__ import annotations
 
+import copy
 import numbers
 import time
 import warnings
@@ -20,7 +21,6 @@ import numpy as np
 import pandas as pd
 
 from fml.agents import AGENTS, check_agent_for, make_agent
-from fml.agents.base import StepAgent
 from fml.envs import check_task, make_env
 from fml.experiment import checkpoint
 from fml.experiment.identity import run_hash, run_id, run_identity
@@ -134,11 +134,12 @@ def agent_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
 
 
-def _payload(recorder: EpisodeRecorder, agent: StepAgent, obs: np.ndarray, wall: float) -> bytes:
+def _payload(recorder: EpisodeRecorder, agent: Any, wall: float) -> bytes:
     hook, agent.pause_point = agent.pause_point, None
     try:
         state = {
-            "agent": agent, "recorder": recorder.snapshot(), "obs": obs, "wall": wall,
+            "agent": agent.checkpoint_state(), "recorder": recorder.snapshot(),
+            "obs": copy.deepcopy(recorder.last_obs), "wall": wall,
             "global_rng": checkpoint.global_rng_state(),
         }  # fmt: skip
         return checkpoint.dumps(state, recorder)
@@ -154,13 +155,13 @@ def _header(spec: RunSpec) -> dict[str, Any]:
 def _checkpointer(spec, policy, recorder, agent, t0: float, wall_before: float):
     return checkpoint.Checkpointer(
         policy, _header(spec),
-        capture=lambda obs: _payload(recorder, agent, obs, wall_before + time.perf_counter() - t0),
+        capture=lambda obs: _payload(recorder, agent, wall_before + time.perf_counter() - t0),
         step_of=lambda: recorder.steps,
     )  # fmt: skip
 
 
 def _resume(spec: RunSpec, policy: checkpoint.Checkpointing, recorder: EpisodeRecorder,
-            agent: StepAgent) -> tuple[StepAgent, np.ndarray | None, float]:  # fmt: skip
+            agent: Any) -> tuple[Any, np.ndarray | None, float]:  # fmt: skip
     """The agent to train, the observation to continue from (None: start fresh) and the wall
     seconds already spent, from the newest valid checkpoint in ``policy.folder``."""
     found = checkpoint.latest(policy.folder) if policy.resume else None
@@ -177,13 +178,15 @@ def _resume(spec: RunSpec, policy: checkpoint.Checkpointing, recorder: EpisodeRe
         )
     state = checkpoint.loads(payload, recorder)
     obs = recorder.restore(state["recorder"])
-    if obs is None or not np.array_equal(obs, state["obs"]):
+    if obs is None or not np.array_equal(np.asarray(recorder.last_obs), np.asarray(state["obs"])):
         raise checkpoint.CheckpointError(
             f"{path}: replaying the episode in progress did not give the checkpointed "
             "observation (the environment is not deterministic here)"
         )
+    resumed = agent.restore_checkpoint(state["agent"])
     checkpoint.set_global_rng_state(state["global_rng"])
-    resumed: StepAgent = state["agent"]
+    if hasattr(resumed, "rewind_noise"):
+        resumed.rewind_noise()
     return resumed, obs, float(state["wall"])
 
 
@@ -216,10 +219,10 @@ def run(
     learn_kw: dict[str, Any] = {}
     wall_before = 0.0
     try:
-        if checkpointing is not None and not isinstance(agent, StepAgent):
-            warnings.warn(f"{spec.agent}: checkpoints are not supported for stable-baselines3 "
-                          "agents yet; running without", stacklevel=2)  # fmt: skip
-        if checkpointing is not None and not keep_agent and isinstance(agent, StepAgent):
+        if checkpointing is not None and not hasattr(agent, "checkpoint_state"):
+            warnings.warn(f"{spec.agent}: this agent cannot checkpoint; running without",
+                          stacklevel=2)  # fmt: skip
+        if checkpointing is not None and not keep_agent and hasattr(agent, "checkpoint_state"):
             agent, start_obs, wall_before = _resume(spec, checkpointing, recorder, agent)
             ck = _checkpointer(spec, checkpointing, recorder, agent, t0, wall_before)
             agent.pause_point = ck
