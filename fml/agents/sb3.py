@@ -26,7 +26,6 @@ from fml.agents.torch_utils import setup_torch
 from fml.paths import DATA_DIR
 from fml.settings import implementation
 
-
 _NOT_CHECKPOINTED = ("env", "_vec_normalize_env", "_logger")
 """Model attributes a checkpoint leaves out: the environment chain (restored by replay) and the
 logger (rebuilt by ``learn``)."""
