@@ -3,22 +3,27 @@
 # that work in progress, a relock or `make clean` in the development checkout never touches it.
 # Finished runs land in THIS checkout's results/paper/ (tracked in git): commit them from here.
 #
-#   bash tools/paper_sweep.sh [TAG] [SWEEP_FILE] [CORES] [DEADLINE]
-#   e.g. bash tools/paper_sweep.sh paper-v1 params/sweeps/paper.yaml 1 18:20
+#   bash tools/paper_sweep.sh [TAG] [SWEEP_FILE] [CORES] [DEADLINE] [SWEEP OPTIONS...]
+#   e.g. bash tools/paper_sweep.sh paper-v2 params/sweeps/paper.yaml 1 18:20 --partial
 #
 # TAG: the commit the runs are made from (default: the newest tag paper-v*). CORES: a taskset
 # core list, one run per core (default 1: the second core, leaving core 0 for development).
-# DEADLINE: no run starts that would not end by then (2h, 90m or HH:MM; default: none).
+# DEADLINE: no run starts that would not end by then (2h, 90m or HH:MM; default: none), and the
+# running ones checkpoint and stop at it (from paper-v2 on; `--partial` starts long runs anyway).
+# Further arguments go to `python -m fml sweep` (e.g. --partial, --checkpoint-every 10m).
 set -euo pipefail
 top=$(git rev-parse --show-toplevel)
 tag=${1:-$(git -C "$top" tag --list 'paper-v*' --sort=-v:refname | head -1)}
 sweep=${2:-params/sweeps/paper.yaml}
 cores=${3:-1}
 deadline=${4:-}
+shift $(( $# < 4 ? $# : 4 ))
 if [ -z "$tag" ] || ! git -C "$top" rev-parse -q --verify "$tag^{commit}" >/dev/null; then
   # a clone without the tag: recreate it from the commit the stored runs were made from
-  tag=${tag:-paper-v1}
-  git -C "$top" tag "$tag" "$(cat "$top/params/sweeps/paper.commit")"
+  tag=${tag:-paper-v2}
+  sha=$(awk -v t="$tag" '$1 == t {print $2}' "$top/params/sweeps/paper.commit")
+  [ -n "$sha" ] || { echo "no commit for tag $tag in params/sweeps/paper.commit" >&2; exit 2; }
+  git -C "$top" tag "$tag" "$sha"
 fi
 wt="$top/../fml-$tag"
 if [ ! -d "$wt" ]; then
@@ -30,6 +35,7 @@ make -C "$wt" venv
 n=$(echo "$cores" | tr ',' '\n' | wc -l)
 args=(sweep "$sweep" --store "$top/results/paper" --n-jobs "$n" --quiet)
 [ -n "$deadline" ] && args+=(--deadline "$deadline")
+args+=("$@")
 cd "$wt"
 echo "paper sweep: $sweep from $tag ($(git rev-parse --short HEAD)) on cores $cores into $top/results/paper"
 exec taskset -c "$cores" nice -n 5 .venv/bin/python -m fml "${args[@]}"
