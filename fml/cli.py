@@ -216,6 +216,22 @@ def _cmd_store(args: argparse.Namespace) -> int:
     from fml.paths import RESULTS_DIR
 
     store = ResultsStore(Path(args.dir) if args.dir else RESULTS_DIR)
+    if args.check:
+        bad = store.check(move=True)
+        for path, err in bad:
+            print(f"CORRUPT {path.name}: {err} -> moved to {store.path / '.corrupt'}")
+        print(f"checked {len(store.files()) + len(bad)} run files in {store.path}: "
+              f"{len(bad)} corrupt" + (" (the next sweep computes them again)" if bad else ""))  # fmt: skip
+        return 0
+    if args.merge:
+        try:
+            done = store.merge(args.merge)
+        except ValueError as exc:
+            print(f"merge refused: {exc}", file=sys.stderr)
+            return 2
+        print(f"merged into {store.path}: {len(done['copied'])} runs copied, "
+              f"{len(done['same'])} already there (identical)")  # fmt: skip
+        return 0
     index = store.index()
     if args.csv:
         table = store.load()
@@ -288,6 +304,17 @@ def build_parser() -> argparse.ArgumentParser:
         "--table2",
         action="store_true",
         help="also print Table II (last-10 mean per task and agent, paper's value, mean wall s)",
+    )
+    st.add_argument(
+        "--check",
+        action="store_true",
+        help="read every run file; move unreadable ones to .corrupt/ (recomputed)",
+    )
+    st.add_argument(
+        "--merge",
+        nargs="+",
+        metavar="SRC",
+        help="copy the runs of these stores into DIR (refuses conflicting runs)",
     )
     st.add_argument("--csv", metavar="FILE",
                     help="also write every episode of every ok run to one flat CSV (.gz: gzipped)")  # fmt: skip

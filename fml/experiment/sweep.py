@@ -103,6 +103,8 @@ class SweepReport:
     failed: dict[str, str] = field(default_factory=dict)
     left: list[str] = field(default_factory=list)
     """Runs not started (the deadline, or a stop request, came first)."""
+    elsewhere: list[str] = field(default_factory=list)
+    """Runs skipped because another sweep on the same store was computing them."""
     interrupted: dict[str, int] = field(default_factory=dict)
     """Runs stopped at the deadline or on request, with the step of their checkpoint."""
     wall_seconds: float = 0.0
@@ -125,6 +127,9 @@ class SweepReport:
         for run_id, step in self.interrupted.items():
             lines.append(f"  in progress (checkpointed at step {step}; continues next time): "
                          f"{run_id}")  # fmt: skip
+        if self.elsewhere:
+            lines.append(f"  being computed by another sweep on this store: "
+                         f"{len(self.elsewhere)} runs")  # fmt: skip
         if self.left:
             lines.append(f"  left for later (not started before the deadline or stop): "
                          f"{len(self.left)} runs")  # fmt: skip
@@ -186,16 +191,22 @@ def _worker_init(stop_file: str | None) -> None:
 
 def _local(
     todo: list[tuple[RunRequest, float]], n_jobs: int, deadline: float | None, left: list,
-    control: RunControl, stop: _Stop, partial: bool = False,
+    control: RunControl, stop: _Stop, partial: bool = False, claim: Any = None,
 ) -> Iterator[tuple[RunRequest, tuple]]:  # fmt: skip
     """Run ``(request, estimated seconds left)`` pairs, longest first, ``n_jobs`` at a time; with
     a ``deadline`` (a ``time.time()``), start only runs whose estimate ends before it (any run,
-    with ``partial``: it checkpoints at the deadline), and put the others in ``left``."""
+    with ``partial``: it checkpoints at the deadline), and put the others in ``left``.
+    ``claim(request)``: False skips the request (another sweep has it)."""
     queue = list(todo)
 
     def next_fitting() -> RunRequest | None:
-        i = None if stop.requested else pick_next(queue, time.time(), deadline, partial)
-        return None if i is None else queue.pop(i)[0]
+        while True:
+            i = None if stop.requested else pick_next(queue, time.time(), deadline, partial)
+            if i is None:
+                return None
+            req = queue.pop(i)[0]
+            if claim is None or claim(req):
+                return req
 
     if n_jobs == 1:
         while (req := next_fitting()) is not None:
@@ -261,6 +272,18 @@ def sweep(
     st.clean_partial()
     report = SweepReport(cfg)
     stored = store_index([cfg.store])
+
+    def claim(req: RunRequest) -> bool:
+        """Claim a run just before it starts; skip it if another sweep has it or has stored it."""
+        if not st.claim(req.run_id):
+            report.elsewhere.append(req.run_id)
+            return False
+        if st.status(req.run_id) == "ok":  # finished by another sweep meanwhile
+            st.release(req.run_id)
+            report.reused.append(req.run_id)
+            return False
+        return True
+
     ck_root = Path(cfg.store) / ".checkpoints"
     every_steps, every_seconds = checkpoint_every
     control = RunControl(
@@ -282,20 +305,25 @@ def sweep(
     left: list[RunRequest] = []
     with _Stop(control.stop_file) as stop:
         if cfg.scheduler:
-            results = _dask([r for r, _ in todo], cfg.scheduler, control)
+            results = _dask([r for r, _ in todo if claim(r)], cfg.scheduler, control)
         else:
             results = _local(todo, cfg.n_jobs or os.cpu_count() or 1, deadline, left, control,
-                             stop, partial)  # fmt: skip
-        for req, (meta, episodes) in results:
-            if meta["status"] == "interrupted":
-                report.interrupted[req.run_id] = int(meta["step"])
-                continue
-            st.write(req.run_id, episodes, meta)
-            report.ran.append(req.run_id)
-            if meta["status"] != "ok":
-                report.failed[req.run_id] = meta["error"]
-            bar.update(1)
-            bar.set_postfix(failed=len(report.failed), refresh=False)
+                             stop, partial, claim)  # fmt: skip
+        try:
+            for req, (meta, episodes) in results:
+                if meta["status"] == "interrupted":
+                    report.interrupted[req.run_id] = int(meta["step"])
+                else:
+                    st.write(req.run_id, episodes, meta)
+                    report.ran.append(req.run_id)
+                    if meta["status"] != "ok":
+                        report.failed[req.run_id] = meta["error"]
+                st.release(req.run_id)
+                bar.update(1)
+                bar.set_postfix(failed=len(report.failed), refresh=False)
+        finally:
+            for req, _ in todo:
+                st.release(req.run_id)  # only this process's claims
     bar.close()
     report.left = [r.run_id for r in left]
     report.wall_seconds = time.perf_counter() - t0
