@@ -14,7 +14,7 @@ from fml.envs import UnknownTaskError, task_listing
 from fml.registry import UnknownNameError
 from fml.settings import ConfigError, parse_assignments
 
-USER_ERRORS = (ConfigError, UnknownTaskError, UnknownNameError)
+USER_ERRORS = (ConfigError, UnknownTaskError, UnknownNameError, FileNotFoundError)
 
 
 def load_agent_params(path: str) -> dict:
@@ -125,6 +125,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     result.episodes.to_csv(out / "episodes.csv", index=False)
     meta = {
         **spec.as_dict(),
+        "params": params,
         "wall_seconds": result.wall_seconds,
         "timings": result.timings,
         "episodes": len(result.episodes),
@@ -133,6 +134,10 @@ def _cmd_train(args: argparse.Namespace) -> int:
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     (out / "run.json").write_text(json.dumps(meta, indent=2, default=str) + "\n")
+    if args.save:
+        from fml.experiment.saved import save_agent
+
+        save_agent(result.agent, out / "agent")
     pooled = last_n_mean(result.episodes) if len(result.episodes) else None
     # nan when no episode finished (the budget cut the first one)
     last10 = float(pooled.iloc[0]) if pooled is not None and len(pooled) else float("nan")
@@ -141,6 +146,19 @@ def _cmd_train(args: argparse.Namespace) -> int:
     )
     print(f"{len(result.episodes)} episodes in {result.wall_seconds:.1f}s ({split}); wrote {out}")
     print(f"last10_mean={last10:.2f}")
+    return 0
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from fml.experiment.saved import evaluate, load_run
+
+    agent, meta = load_run(args.run_dir)
+    table = evaluate(agent, meta["task"], args.episodes, args.seed)
+    print(f"{meta['agent']} on {meta['task']} (trained {meta['steps']} steps, seed "
+          f"{meta['seed']}): {args.episodes} deterministic episodes from seed {args.seed}")  # fmt: skip
+    print(table.to_string(index=False))
+    ret = table["return"]
+    print(f"eval_mean={ret.mean():.2f} eval_std={ret.std(ddof=0):.2f}")
     return 0
 
 
@@ -278,7 +296,17 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="continue from the newest checkpoint in --out (same config and seed)",
     )
+    t.add_argument(
+        "--save",
+        action="store_true",
+        help="keep the trained agent in --out/agent (python -m fml evaluate OUT)",
+    )
     t.set_defaults(func=_cmd_train)
+    e = sub.add_parser("evaluate", help="deterministic episodes of an agent saved by train --save")
+    e.add_argument("run_dir", help="the train --out folder of a run trained with --save")
+    e.add_argument("--episodes", type=int, default=10, help="number of episodes (default 10)")
+    e.add_argument("--seed", type=int, default=0, help="seed of the first reset (default 0)")
+    e.set_defaults(func=_cmd_evaluate)
     w = sub.add_parser("sweep", help="run or resume a sweep from a params file")
     w.add_argument("file", help="sweep params file (YAML)")
     w.add_argument("--store", help="results folder (default: the file's 'store' or results/)")

@@ -196,8 +196,8 @@ def run(
 ) -> RunResult:  # fmt: skip
     """Train ``spec.agent`` on ``spec.task`` for exactly ``spec.steps`` steps; record episodes.
 
-    With ``keep_agent`` the trained agent is kept on the result (``result.agent``) and every
-    step's data as trajectories (``result.trajectories``), for notebooks that look inside.
+    The trained agent is on the result (``result.agent``); with ``keep_agent`` every step's data
+    too, as trajectories (``result.trajectories``), for notebooks that look inside.
     ``callback`` goes to the agent's ``learn`` (for SB3 agents an SB3 callback, for the others
     ``callback(agent, step)``).
 
@@ -249,10 +249,9 @@ def run(
         if wall_before:
             timings["resumed_from_seconds"] = wall_before
         checkpoint.clear(checkpointing.folder)  # type: ignore[union-attr]
-    result = RunResult(spec=spec, episodes=table, wall_seconds=wall, timings=timings)
+    result = RunResult(spec=spec, episodes=table, wall_seconds=wall, timings=timings, agent=agent)
     if keep_agent:
         assert traj is not None
-        result.agent = agent
         result.trajectories = traj.trajectories
     return result
 

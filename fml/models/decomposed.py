@@ -135,20 +135,26 @@ class DecomposedForwardModel:
 
         ``ended`` is True on the step that ends the episode (terminated or truncated).
         """
+        y = np.empty(self.n_targets)
+        D = self.obs_dim
+        if self.config.target == "delta":
+            y[:D] = next_obs - obs
+        else:
+            y[:D] = next_obs
+        zero = ended and self.config.termination == "reward_zero"
+        y[D] = 0.0 if zero else reward
+        if self.learned_termination:
+            y[D + 1] = 1.0 if terminated else 0.0
+        self._append_row(x, y)
+
+    def _append_row(self, x: np.ndarray, y: np.ndarray) -> None:
+        """Append input row ``x (n_features,)`` with its targets ``y (n_targets,)``."""
         if self.n == self._cap:
             self._cap *= 2
             self._X = np.resize(self._X, (self._cap, self.n_features))
             self._Y = np.resize(self._Y, (self._cap, self.n_targets))
         self._X[self.n] = x
-        D = self.obs_dim
-        if self.config.target == "delta":
-            self._Y[self.n, :D] = next_obs - obs
-        else:
-            self._Y[self.n, :D] = next_obs
-        zero = ended and self.config.termination == "reward_zero"
-        self._Y[self.n, D] = 0.0 if zero else reward
-        if self.learned_termination:
-            self._Y[self.n, D + 1] = 1.0 if terminated else 0.0
+        self._Y[self.n] = y
         self.n += 1
 
     @property
