@@ -19,30 +19,32 @@ import pandas as pd
 PRIORS: dict[tuple[str, str], float] = {
     ("CartPole-v1", "dfm"): 825.0,
     ("fml/AcrobotHeight-v1", "dfm"): 2600.0,
-    ("LunarLander-v3", "dfm"): 3600.0,
+    ("LunarLander-v3", "dfm"): 9000.0,
     ("Pendulum-v1", "dfm"): 1300.0,
-    ("Swimmer-v5", "dfm"): 3600.0,
+    ("Swimmer-v5", "dfm"): 9000.0,
     ("CartPole-v1", "dqn"): 380.0,
     ("fml/AcrobotHeight-v1", "dqn"): 430.0,
     ("LunarLander-v3", "dqn"): 430.0,
-    ("CartPole-v1", "sarsa"): 600.0,
-    ("fml/AcrobotHeight-v1", "sarsa"): 600.0,
-    ("LunarLander-v3", "sarsa"): 600.0,
+    ("CartPole-v1", "sarsa"): 1200.0,
+    ("fml/AcrobotHeight-v1", "sarsa"): 1200.0,
+    ("LunarLander-v3", "sarsa"): 1200.0,
     ("CartPole-v1", "cem"): 170.0,
     ("fml/AcrobotHeight-v1", "cem"): 160.0,
     ("LunarLander-v3", "cem"): 120.0,
     ("Pendulum-v1", "naf"): 560.0,
     ("Swimmer-v5", "naf"): 580.0,
-    ("CartPole-v1", "ppo"): 130.0,
-    ("fml/AcrobotHeight-v1", "ppo"): 130.0,
-    ("LunarLander-v3", "ppo"): 145.0,
-    ("Pendulum-v1", "ppo"): 180.0,
-    ("Swimmer-v5", "ppo"): 175.0,
+    ("CartPole-v1", "ppo"): 290.0,
+    ("fml/AcrobotHeight-v1", "ppo"): 290.0,
+    ("LunarLander-v3", "ppo"): 320.0,
+    ("Pendulum-v1", "ppo"): 310.0,
+    ("Swimmer-v5", "ppo"): 340.0,
     ("Pendulum-v1", "sac"): 2900.0,
     ("Swimmer-v5", "sac"): 2900.0,
 }
 """One-core wall seconds of a 100,000-step run per (task, agent), from the runs measured so far
-(README, round 1); used until the store holds runs of that cell."""
+(README, round 1; corrected in round 2 by the first paper-scale runs: sarsa CartPole 1,175 s,
+ppo 300-360 s, and a DFM LunarLander run still unfinished after 7,860 s); used until the store
+holds runs of that cell."""
 
 PRIOR_STEPS = 100_000
 DEFAULT_PER_STEP = 0.01
