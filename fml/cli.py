@@ -11,6 +11,7 @@ from pathlib import Path
 import pandas as pd
 
 from fml.envs import UnknownTaskError, task_listing
+from fml.experiment.checkpoint import parse_every
 from fml.registry import UnknownNameError
 from fml.settings import ConfigError, parse_assignments
 
@@ -64,26 +65,6 @@ def _cmd_agents(args: argparse.Namespace) -> int:
         else:
             _print_fields(describe(entry.config_cls))
     return 0
-
-
-def parse_every(text: str | None, key: str = "--checkpoint-every") -> tuple[int | None, float]:
-    """``--checkpoint-every``: ``N`` steps, or a wall time ``5m``/``300s``/``1h``, as
-    ``(every_steps, every_seconds)``; ``0`` turns checkpoints off (``(0, 0)``)."""
-    import re
-
-    if text is None:
-        return None, 300.0
-    m = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([hms])\s*", text)
-    if m:
-        secs = float(m.group(1)) * {"h": 3600, "m": 60, "s": 1}[m.group(2)]
-        if secs <= 0:
-            raise ConfigError(f"{key}: a wall time must be positive, got {text!r}")
-        return None, secs
-    if re.fullmatch(r"\s*\d+\s*", text):
-        n = int(text)
-        return (0, 0.0) if n == 0 else (n, 300.0)
-    raise ConfigError(f"{key}: expected a step count (e.g. 10000), a time (5m, 300s) or 0 (off), "
-                      f"got {text!r}")  # fmt: skip
 
 
 def train_checkpointing(out: Path, every: str | None, resume: bool):
@@ -224,7 +205,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     deadline = parse_deadline(args.deadline) if args.deadline else None
     report = sweep(args.file, store=store, n_jobs=args.n_jobs, scheduler=args.scheduler,
                    progress=not args.quiet, deadline=deadline,
-                   checkpoint_every=parse_every(args.checkpoint_every), partial=args.partial)  # fmt: skip
+                   checkpoint_every=parse_every(args.checkpoint_every)
+                   if args.checkpoint_every else None, partial=args.partial)  # fmt: skip
     print(report.summary())
     return 0 if report.ok else 1
 

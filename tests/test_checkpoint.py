@@ -141,7 +141,8 @@ def test_stop_at_checkpoints_and_raises(tmp_path):
 
 
 def test_train_cli_checkpoint_options(tmp_path):
-    from fml.cli import parse_every, train_checkpointing
+    from fml.cli import train_checkpointing
+    from fml.experiment.checkpoint import parse_every
 
     assert parse_every("5m") == (None, 300.0)
     assert parse_every("2000") == (2000, 300.0)
@@ -207,3 +208,16 @@ def test_deadline_passed_starts_nothing(tmp_path):
             "store": str(tmp_path / "s")}  # fmt: skip
     report = sweep(spec, n_jobs=1, progress=False, deadline=time.time() - 1, partial=True)
     assert report.ran == [] and len(report.left) == 1 and report.ok
+
+
+def test_checkpoint_every_is_a_sweep_file_key_and_is_validated(tmp_path):
+    from fml.experiment.config import load_sweep
+
+    base = {"tasks": ["CartPole-v1"], "agents": {"random": {}}, "seeds": [0], "steps": 10}
+    assert load_sweep({**base, "checkpoint_every": "10m"}).checkpoint_every == "10m"
+    assert load_sweep({**base, "checkpoint_every": 2000}).checkpoint_every == "2000"
+    with pytest.raises(ConfigError, match="checkpoint_every"):
+        load_sweep({**base, "checkpoint_every": "often"})
+    # it is not part of any run's identity
+    a = load_sweep({**base, "checkpoint_every": 0}).runs[0].run_id
+    assert a == load_sweep(base).runs[0].run_id

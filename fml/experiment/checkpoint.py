@@ -35,6 +35,7 @@ import json
 import os
 import pickle
 import random
+import re
 import sys
 import time
 import types
@@ -44,6 +45,8 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+
+from fml.settings import ConfigError
 
 FORMAT = 1
 PREFIX = "checkpoint-"
@@ -85,6 +88,24 @@ class Checkpointing:
             raise ValueError(f"checkpoint every_steps must be >= 1, got {self.every_steps}")
         if self.every_seconds <= 0:
             raise ValueError(f"checkpoint every_seconds must be > 0, got {self.every_seconds}")
+
+
+def parse_every(text: str | None, key: str = "--checkpoint-every") -> tuple[int | None, float]:
+    """``--checkpoint-every``: ``N`` steps, or a wall time ``5m``/``300s``/``1h``, as
+    ``(every_steps, every_seconds)``; ``0`` turns checkpoints off (``(0, 0)``)."""
+    if text is None:
+        return None, 300.0
+    m = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([hms])\s*", text)
+    if m:
+        secs = float(m.group(1)) * {"h": 3600, "m": 60, "s": 1}[m.group(2)]
+        if secs <= 0:
+            raise ConfigError(f"{key}: a wall time must be positive, got {text!r}")
+        return None, secs
+    if re.fullmatch(r"\s*\d+\s*", text):
+        n = int(text)
+        return (0, 0.0) if n == 0 else (n, 300.0)
+    raise ConfigError(f"{key}: expected a step count (e.g. 10000), a time (5m, 300s) or 0 (off), "
+                      f"got {text!r}")  # fmt: skip
 
 
 # -- pickling an agent without its environment -------------------------------------------------

@@ -14,6 +14,7 @@ A sweep file::
     n_jobs: 2                             # local processes (default: all cores)
     scheduler: tcp://host:8786            # run on a Dask cluster instead
     skip_incompatible: true               # drop agent/task pairs whose action spaces differ
+    checkpoint_every: 10m                 # or a step count; 0: no checkpoints (default 5m)
 
 Every error names the file and the key, and says what is accepted.
 """
@@ -29,6 +30,7 @@ import yaml
 
 from fml.agents import AGENTS, space_kind
 from fml.envs import UnknownTaskError, check_task, make_env
+from fml.experiment.checkpoint import parse_every
 from fml.experiment.identity import run_hash, run_id, run_identity
 from fml.paths import PROJECT_ROOT, RESULTS_DIR
 from fml.registry import UnknownNameError
@@ -44,6 +46,7 @@ SWEEP_KEYS = {
     "n_jobs": "local worker processes (positive integer)",
     "scheduler": "Dask scheduler address, e.g. tcp://host:8786",
     "skip_incompatible": "true/false: skip agent-task pairs whose action spaces differ",
+    "checkpoint_every": "steps (e.g. 10000), a wall time (5m, 300s) or 0 for none",
 }
 REQUIRED_KEYS = ("tasks", "agents", "seeds", "steps")
 
@@ -96,6 +99,9 @@ class SweepConfig:
     """Dask scheduler address, or None for local processes."""
     skipped: tuple[str, ...] = field(default_factory=tuple)
     """Agent/task pairs left out because their action spaces differ."""
+    checkpoint_every: str | None = None
+    """How often runs checkpoint, as written (``train --checkpoint-every``'s forms); None: the
+    default (every five minutes). Not part of any run's identity."""
 
 
 def _err(where: str, key: str, msg: str) -> ConfigError:
@@ -169,6 +175,13 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
     scheduler = data.get("scheduler")
     if scheduler is not None and not isinstance(scheduler, str):
         raise _err(where, "scheduler", f"expected {SWEEP_KEYS['scheduler']}, got {scheduler!r}")
+    every = data.get("checkpoint_every")
+    if every is not None:
+        every = str(every)
+        try:
+            parse_every(every, key=f"{where}: checkpoint_every")
+        except ConfigError as exc:
+            raise ConfigError(str(exc)) from None
     skip = data.get("skip_incompatible", True)
     if not isinstance(skip, bool):
         raise _err(where, "skip_incompatible", f"expected true or false, got {skip!r}")
@@ -226,4 +239,5 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
         n_jobs=n_jobs,
         scheduler=scheduler,
         skipped=tuple(dict.fromkeys(skipped)),
+        checkpoint_every=every,
     )

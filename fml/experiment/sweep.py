@@ -249,7 +249,7 @@ def sweep(
     scheduler: str | None = None,
     progress: bool = True,
     deadline: float | None = None,
-    checkpoint_every: tuple[int | None, float] = (None, 300.0),
+    checkpoint_every: tuple[int | None, float] | None = None,
     partial: bool = False,
 ) -> SweepReport:
     """Run (or resume) the sweep in ``source``; arguments given here win over the file's.
@@ -260,7 +260,7 @@ def sweep(
     runs still going at the deadline checkpoint and stop (local runs only); not started ones are
     in ``report.left``, stopped ones in ``report.interrupted``. SIGTERM stops the same way, at once.
     ``checkpoint_every``: ``(steps, seconds)`` as ``train --checkpoint-every`` parses it;
-    ``(0, 0)`` turns checkpoints off.
+    ``(0, 0)`` turns checkpoints off; None: the file's ``checkpoint_every``, else every 5 min.
     """
     import fml
 
@@ -285,6 +285,8 @@ def sweep(
         return True
 
     ck_root = Path(cfg.store) / ".checkpoints"
+    if checkpoint_every is None:
+        checkpoint_every = checkpoint.parse_every(cfg.checkpoint_every)
     every_steps, every_seconds = checkpoint_every
     control = RunControl(
         checkpoints=None if every_steps == 0 else ck_root,
