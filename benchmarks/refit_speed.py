@@ -15,7 +15,7 @@ Estimates the total refit time of a faithful 100,000-step CartPole run (a refit 
 the last one and one per episode end: 1,078 refits in the seed-0 run; cost taken as linear in rows
 up to 100k).
 ``--real-steps N`` adds the rows of an N-step DFM CartPole run (refit=growing, seed 0): real
-trees cost more than random-play ones (see the README).
+trees cost more than random-play ones (see docs/dfm-agent.md).
 Last line: ``refit_speedup_100k=<sklearn sequential / strict 1 thread, 5 targets, 100k rows>``.
 """
 

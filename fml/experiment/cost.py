@@ -42,7 +42,7 @@ PRIORS: dict[tuple[str, str], float] = {
     ("Swimmer-v5", "sac"): 2900.0,
 }
 """One-core wall seconds of a 100,000-step run per (task, agent), from the runs measured so far
-(README, round 1; corrected in round 2 by the first paper-scale runs: sarsa CartPole 1,175 s,
+(docs/baselines.md and docs/dfm-agent.md, round 1; corrected in round 2 by the first paper-scale runs: sarsa CartPole 1,175 s,
 ppo 300-360 s, and a DFM LunarLander run still unfinished after 7,860 s); used until the store
 holds runs of that cell."""
 
