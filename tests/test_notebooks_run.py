@@ -24,6 +24,7 @@ EXPECTED_FIGURES = {
     "02_planner_comparison": ["02_planners.png", "02_rhea_horizon.png"],
     "03_benchmark": ["03_learning_curves.png", "03_learning_curves.pdf", "table2.md", "sample_efficiency.png",
                      "table2.csv", "table2.tex"],
+    "05_build_it_yourself": ["05_learning_curve.png", "05_episodes.csv", "05_comparison.csv"],
 }  # fmt: skip
 
 
@@ -81,9 +82,15 @@ def _check_values(name, figs, params):
         ran = table[table["runs"] > 0]
         assert len(ran) == len(table) and ran["last10_mean"].notna().all()
         assert (ran["runs"] == len(params["seeds"])).all()
+    elif name == "05_build_it_yourself":  # from scratch = fml, bit for bit
+        both = pd.read_csv(figs / "05_comparison.csv")
+        assert both["identical"].all() and len(both) >= 3
+        assert (both["return_ours"] == both["return_fml"]).all()
+        assert both["length_ours"].sum() == params["steps"]
     meta = json.loads((figs / ("table2.json" if name == "03_benchmark" else
                                {"00_quickstart": "00_episodes.json", "01_model_accuracy":
-                                "01_errors.json", "02_planner_comparison": "02_planners.json"}[name])
+                                "01_errors.json", "02_planner_comparison": "02_planners.json",
+                                "05_build_it_yourself": "05_episodes.json"}[name])
                        ).read_text())  # fmt: skip
     assert "scale smoke" in meta["stamp"]
 

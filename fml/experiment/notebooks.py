@@ -20,7 +20,13 @@ import yaml
 from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR, RESULTS_DIR, SCALE_FIGURES
 from fml.settings import ConfigError, unknown_key_error
 
-NOTEBOOKS = ("00_quickstart", "01_model_accuracy", "02_planner_comparison", "03_benchmark")
+NOTEBOOKS = (
+    "00_quickstart",
+    "01_model_accuracy",
+    "02_planner_comparison",
+    "03_benchmark",
+    "05_build_it_yourself",
+)
 """The study's notebooks, in reading order (one per section of the paper)."""
 SCALES = ("smoke", "default", "paper")
 """smoke: seconds to minutes (tests); default: what ``make reproduce`` runs; paper: full protocol."""

@@ -1,0 +1,4 @@
+# the build-it-yourself notebook has no paper-scale study: the default run
+task: CartPole-v1
+steps: 2000
+seed: 0
