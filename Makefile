@@ -9,7 +9,7 @@ UPGRADE ?= 0
 export PYTHONHASHSEED := 0
 export MPLBACKEND := Agg
 
-.PHONY: reproduce study test test-fast lint typecheck format lab lock bench clean venv
+.PHONY: kernel reproduce study test test-fast lint typecheck format lab lock bench clean venv
 
 # (Re)create the venv when it is missing or older than the lock or the package metadata.
 $(STAMP): environment.lock pyproject.toml
@@ -50,8 +50,12 @@ format: $(STAMP)
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
 
-## JupyterLab on the notebooks.
-lab: $(STAMP)
+## The project's Jupyter kernel (this .venv), registered inside the venv as "fml".
+kernel: $(STAMP)
+	$(BIN)/python -m ipykernel install --sys-prefix --name fml --display-name "Python (fml .venv)" >/dev/null
+
+## JupyterLab on the notebooks, with the project's kernel.
+lab: kernel
 	$(BIN)/jupyter lab --notebook-dir=notebooks
 
 ## Regenerate environment.lock from pyproject.toml, keeping every existing pin (UPGRADE=1: all anew).

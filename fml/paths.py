@@ -27,3 +27,13 @@ SCALE_FIGURES = {
 """Where each scale's figures and tables go: ``figures/`` holds the published (paper-scale) ones,
 ``figures/default/`` the preview ``make reproduce`` regenerates (both tracked); smoke runs and
 interactive sessions write under ``results/`` (git-ignored) unless given a folder."""
+
+REPORTS_DIR = PROJECT_ROOT / "reports"
+SCALE_REPORTS = {
+    "paper": REPORTS_DIR / "paper",
+    "default": REPORTS_DIR,
+    "smoke": RESULTS_DIR / "reports" / "smoke",
+}
+"""Where ``make reproduce`` writes each executed notebook rendered as HTML (outputs and figures
+inline, readable without running anything): ``reports/`` for the default scale and
+``reports/paper/`` for the paper scale (tracked), smoke runs under ``results/`` (ignored)."""

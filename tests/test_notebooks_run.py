@@ -102,8 +102,11 @@ def test_notebook_runs_on_smoke_parameters(name, tmp_path):
     overrides = {"figures_dir": str(figs)}
     if "store" in notebook_parameters(name):
         overrides["store"] = str(tmp_path / "store")
-    out = run_notebook(name, "smoke", overrides=overrides, out_dir=tmp_path)
+    out = run_notebook(name, "smoke", overrides=overrides, out_dir=tmp_path,
+                       report_dir=tmp_path / "reports")  # fmt: skip
     assert Path(out).exists()
+    html = (tmp_path / "reports" / f"{name}.html").read_text()  # readable without running
+    assert "data:image/png;base64" in html and "Traceback" not in html
     for fig in EXPECTED_FIGURES[name]:
         assert (figs / fig).exists(), fig
     _check_values(name, figs, load_params(name, "smoke"))

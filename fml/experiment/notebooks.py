@@ -17,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR, RESULTS_DIR, SCALE_FIGURES
+from fml.paths import NOTEBOOKS_DIR, PARAMS_DIR, RESULTS_DIR, SCALE_FIGURES, SCALE_REPORTS
 from fml.settings import ConfigError, unknown_key_error
 
 NOTEBOOKS = (
@@ -66,14 +66,29 @@ def load_params(name: str, scale: str) -> dict[str, Any]:
     return data
 
 
+def render_html(executed: str | Path, target: str | Path) -> Path:
+    """Write an executed notebook as one self-contained HTML page (figures inline)."""
+    import nbformat
+    from nbconvert import HTMLExporter
+
+    nb = nbformat.read(str(executed), as_version=4)
+    body, _ = HTMLExporter().from_notebook_node(nb)
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(body, encoding="utf-8")
+    return target
+
+
 def run_notebook(
     name: str,
     scale: str = "default",
     overrides: Mapping[str, Any] | None = None,
     out_dir: str | Path | None = None,
+    report_dir: str | Path | None = None,
 ) -> Path:
     """Execute notebook ``name`` with its ``scale`` parameters (``overrides`` win); return the
-    executed copy's path. Runs with the notebooks folder as working directory."""
+    executed copy's path. Runs with the notebooks folder as working directory. With
+    ``report_dir``, the executed copy is also rendered there as ``<name>.html``."""
     import papermill
 
     params = load_params(name, scale)
@@ -92,13 +107,16 @@ def run_notebook(
         str(notebook_path(name)), str(target), parameters=params, cwd=str(NOTEBOOKS_DIR),
         kernel_name="python3", progress_bar=False, log_output=False,
     )  # fmt: skip
+    if report_dir is not None:
+        render_html(target, Path(report_dir) / f"{name}.html")
     return target
 
 
 def reproduce(
     scale: str = "default", names: Sequence[str] | None = None
 ) -> list[tuple[str, float]]:
-    """Run every notebook (or ``names``) at ``scale``; all parameter files are checked first."""
+    """Run every notebook (or ``names``) at ``scale``, each rendered as HTML into the scale's
+    reports folder (``paths.SCALE_REPORTS``); all parameter files are checked first."""
     names = list(names or NOTEBOOKS)
     for n in names:
         load_params(n, scale)
@@ -106,7 +124,7 @@ def reproduce(
     for n in names:
         t0 = time.perf_counter()
         print(f"[{time.strftime('%H:%M:%S')}] {n} ({scale}) ...", flush=True)
-        run_notebook(n, scale)
+        run_notebook(n, scale, report_dir=SCALE_REPORTS.get(scale))
         done.append((n, time.perf_counter() - t0))
         print(f"[{time.strftime('%H:%M:%S')}] {n} done in {done[-1][1]:.0f}s", flush=True)
     return done
