@@ -59,3 +59,13 @@ def test_deadline_starts_only_runs_that_fit(tmp_path):
     report = sweep(small, n_jobs=1, progress=False, deadline=time.time() + 120)
     assert len(report.ran) == 2 and not report.left
     assert "0 to run" in estimate_sweep(small)
+
+
+def test_a_checkpointed_run_counts_only_what_is_left():
+    from fml.experiment.cost import fraction_left
+
+    assert fraction_left("random", 0, 1000) == 1.0
+    assert fraction_left("random", 250, 1000) == pytest.approx(0.75)
+    # DFM's later steps cost more (cost law steps**1.6): half the steps is less than half the cost
+    assert fraction_left("dfm", 500, 1000) == pytest.approx(1 - 0.5**1.6)
+    assert fraction_left("dfm", 1000, 1000) == 0.0

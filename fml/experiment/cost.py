@@ -56,6 +56,14 @@ def exponent(agent: str) -> float:
     return 1.6 if agent.startswith("dfm") else 1.0
 
 
+def fraction_left(agent: str, done_steps: int, steps: int) -> float:
+    """The fraction of a run's cost still ahead after ``done_steps`` of ``steps`` (by the agent's
+    cost law: a DFM run's later steps cost more than its first)."""
+    if steps <= 0:
+        return 0.0
+    return max(0.0, 1.0 - (min(done_steps, steps) / steps) ** exponent(agent))
+
+
 @dataclass(frozen=True)
 class Estimate:
     """One run's estimated one-core wall time and where it came from."""
@@ -96,22 +104,28 @@ def store_index(stores: Iterable) -> pd.DataFrame:
     return df[df["status"] == "ok"]
 
 
-def estimate_table(runs, stored: pd.DataFrame | None, workers: int = 1) -> pd.DataFrame:
-    """Per cell (task, agent, steps): runs, estimated hours per run and in total, the source."""
+def estimate_table(
+    runs, stored: pd.DataFrame | None, workers: int = 1, left: dict[str, float] | None = None
+) -> pd.DataFrame:
+    """Per cell (task, agent, steps): runs, estimated hours per run, core-hours still to spend
+    (``left``: the fraction of each run id still to do, from its checkpoint; default all), the
+    source."""
     rows = []
     for r in runs:
         e = estimate(r.task, r.agent, r.steps, stored)
+        frac = 1.0 if left is None else left.get(r.run_id, 1.0)
         rows.append({"task": r.task, "agent": r.agent, "steps": r.steps, "seconds": e.seconds,
-                     "source": e.source})  # fmt: skip
+                     "todo": e.seconds * frac, "source": e.source})  # fmt: skip
     if not rows:
         return pd.DataFrame(columns=["task", "agent", "steps", "runs", "h_per_run", "core_h",
                                      "source"])  # fmt: skip
     df = pd.DataFrame(rows)
     out = df.groupby(["task", "agent", "steps"], sort=False).agg(
-        runs=("seconds", "size"), h_per_run=("seconds", "mean"), source=("source", "first")
-    )
+        runs=("seconds", "size"), h_per_run=("seconds", "mean"), core_h=("todo", "sum"),
+        source=("source", "first"),
+    )  # fmt: skip
     out["h_per_run"] /= 3600
-    out["core_h"] = out["runs"] * out["h_per_run"]
+    out["core_h"] /= 3600
     return out.reset_index()[["task", "agent", "steps", "runs", "h_per_run", "core_h", "source"]]
 
 

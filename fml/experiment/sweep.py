@@ -33,7 +33,7 @@ from tqdm.auto import tqdm
 
 from fml.experiment import checkpoint
 from fml.experiment.config import RunRequest, SweepConfig, load_sweep
-from fml.experiment.cost import estimate, store_index
+from fml.experiment.cost import estimate, fraction_left, store_index
 from fml.experiment.provenance import cpu_line, git_commit, lock_hash, package_versions
 from fml.experiment.store import ResultsStore
 from fml.experiment.train import EPISODE_COLUMNS, prepare, run
@@ -300,7 +300,7 @@ def sweep(
         else:
             secs = estimate(req.task, req.agent, req.steps, stored).seconds
             done = checkpoint.latest_step(ck_root / req.run_id)
-            todo.append((req, secs * max(0.0, 1.0 - done / req.steps)))
+            todo.append((req, secs * fraction_left(req.agent, done, req.steps)))
     todo.sort(key=lambda pair: -pair[1])  # longest first (stable: file order among equals)
     t0 = time.perf_counter()
     bar = tqdm(total=len(todo), desc=f"sweep {cfg.name}", unit="run", disable=not progress)
@@ -344,12 +344,12 @@ def estimate_sweep(
     st = ResultsStore(cfg.store)
     stored = store_index([cfg.store])
     todo = [r for r in cfg.runs if st.status(r.run_id) != "ok"]
-    table = estimate_table(todo, stored)
     workers = cfg.n_jobs or os.cpu_count() or 1
     ck_root = Path(cfg.store) / ".checkpoints"
     done = {r.run_id: checkpoint.latest_step(ck_root / r.run_id) for r in todo}
-    secs = [estimate(r.task, r.agent, r.steps, stored).seconds * (1 - done[r.run_id] / r.steps)
-            for r in todo]  # fmt: skip
+    left = {r.run_id: fraction_left(r.agent, done[r.run_id], r.steps) for r in todo}
+    table = estimate_table(todo, stored, left=left)
+    secs = [estimate(r.task, r.agent, r.steps, stored).seconds * left[r.run_id] for r in todo]
     started = [f"{rid} at step {s}" for rid, s in done.items() if s]
     with pd.option_context("display.width", 160, "display.max_columns", 20):
         body = table.to_string(index=False, float_format=lambda v: f"{v:.2f}") if len(table) else ""
