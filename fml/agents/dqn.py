@@ -45,6 +45,34 @@ class OriginalDQN(DQN):
         self.loss_kind = loss
         super().__init__(*args, **kwargs)
 
+    lean: bool = True
+    """Skip work that is not the algorithm (same results, bit for bit): the soft target update
+    with torch's multi-tensor ops over cached parameter lists instead of SB3's per-tensor loop
+    that walks the modules every step. ``False``: SB3's own ``_on_step``."""
+
+    def _param_lists(self) -> tuple[list, list]:
+        key = (id(self.q_net), id(self.q_net_target))
+        cache = getattr(self, "_lean_cache", None)
+        if cache is None or cache[0] != key:
+            cache = (key, list(self.q_net.parameters()), list(self.q_net_target.parameters()))
+            self._lean_cache = cache
+        return cache[1], cache[2]
+
+    def _on_step(self) -> None:
+        if not self.lean:
+            return super()._on_step()
+        self._n_calls += 1
+        if self._n_calls % max(self.target_update_interval // self.n_envs, 1) == 0:
+            online, target = self._param_lists()
+            with th.no_grad():  # SB3's polyak_update: target * (1 - tau), then + tau * online
+                th._foreach_mul_(target, 1 - self.tau)
+                th._foreach_add_(target, online, alpha=self.tau)
+            from stable_baselines3.common.utils import polyak_update
+
+            polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
+        self.exploration_rate = self.exploration_schedule(self._current_progress_remaining)
+        self.logger.record("rollout/exploration_rate", self.exploration_rate)
+
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
         if deterministic or not self.boltzmann:
             return super().predict(observation, state, episode_start, deterministic)
