@@ -198,7 +198,7 @@ def test_sigterm_checkpoints_the_running_sweep_and_the_next_one_finishes(tmp_pat
     report = sweep(spec, n_jobs=1, progress=False, checkpoint_every=(200, 300.0))
     assert len(report.ran) == 1 and report.ok and not report.interrupted
     want = run(prepare("dfm", "CartPole-v1", 1000, 3)).episodes
-    got = report.episodes().drop(columns=["config_hash", "run_id"])
+    got = report.episodes().drop(columns=["config_hash", "run_id", "git_commit"])
     pd.testing.assert_frame_equal(got, want, check_dtype=False)
     assert not list(Path(store / ".checkpoints").glob("*/checkpoint-*"))
 

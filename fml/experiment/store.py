@@ -42,6 +42,12 @@ OTHER_HOST_STALE_SECONDS = 48 * 3600.0
 """A claim or temporary file of another host counts as abandoned after this long."""
 
 
+def short_commit(commit: str | None) -> str:
+    """A stored run's commit, shortened: 9 hex digits, ``-dirty`` kept."""
+    c = str(commit or "")
+    return c[:9] + ("-dirty" if c.endswith("-dirty") else "")
+
+
 def pid_alive(pid: int) -> bool:
     """Whether process ``pid`` exists on this host."""
     try:
@@ -250,7 +256,8 @@ class ResultsStore:
         return "corrupt" if meta is None else meta.get("status")
 
     def load(self, run_ids: list[str] | None = None) -> pd.DataFrame:
-        """All successful runs' episodes as one tidy table (plus ``config_hash`` and ``run_id``)."""
+        """All successful runs' episodes as one tidy table (plus ``config_hash``, ``run_id`` and the
+        short ``git_commit`` the run was made from)."""
         tables = []
         wanted = None if run_ids is None else set(run_ids)
         for p in self.files():
@@ -266,9 +273,10 @@ class ResultsStore:
                 continue
             df["config_hash"] = meta.get("config_hash")
             df["run_id"] = p.stem
+            df["git_commit"] = short_commit(meta.get("git_commit"))
             tables.append(df)
         if not tables:
-            return pd.DataFrame(columns=EPISODE_COLUMNS + ["config_hash", "run_id"])
+            return pd.DataFrame(columns=EPISODE_COLUMNS + ["config_hash", "run_id", "git_commit"])
         return pd.concat(tables, ignore_index=True)
 
 
