@@ -200,13 +200,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     store = Path(args.store).resolve() if args.store else None
     if args.estimate:
-        print(estimate_sweep(args.file, store=store, n_jobs=args.n_jobs))
+        print(estimate_sweep(args.file, store=store, n_jobs=args.n_jobs, agents=args.agents))
         return 0
     deadline = parse_deadline(args.deadline) if args.deadline else None
     report = sweep(args.file, store=store, n_jobs=args.n_jobs, scheduler=args.scheduler,
                    progress=not args.quiet, deadline=deadline,
                    checkpoint_every=parse_every(args.checkpoint_every)
-                   if args.checkpoint_every else None, partial=args.partial)  # fmt: skip
+                   if args.checkpoint_every else None, partial=args.partial,
+                   agents=args.agents)  # fmt: skip
     print(report.summary())
     return 0 if report.ok else 1
 
@@ -299,6 +300,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print the estimated cost per cell and in total; run nothing")  # fmt: skip
     w.add_argument("--deadline", help="start no run that cannot end by then, and checkpoint "
                    "and stop the running ones at it: 2h, 90m or HH:MM")  # fmt: skip
+    w.add_argument(
+        "--agents",
+        type=lambda t: [a for a in t.split(",") if a],
+        help="only these agents' runs, comma-separated (e.g. dfm or dqn,sarsa)",
+    )
     w.add_argument("--partial", action="store_true",
                    help="with --deadline: start runs even if they cannot end by then (they "
                         "checkpoint at the deadline and continue next time)")  # fmt: skip

@@ -69,3 +69,16 @@ def test_a_checkpointed_run_counts_only_what_is_left():
     # DFM's later steps cost more (cost law steps**1.6): half the steps is less than half the cost
     assert fraction_left("dfm", 500, 1000) == pytest.approx(1 - 0.5**1.6)
     assert fraction_left("dfm", 1000, 1000) == 0.0
+
+
+def test_agents_filter_keeps_run_ids_and_names_an_unknown_agent():
+    from fml.experiment.sweep import only_agents
+
+    cfg = load_sweep({"tasks": ["CartPole-v1"], "agents": {"random": {}, "dfm": {}},
+                      "seeds": [0, 1], "steps": 10})  # fmt: skip
+    dfm = only_agents(cfg, ["dfm"])
+    assert {r.agent for r in dfm.runs} == {"dfm"} and len(dfm.runs) == 2
+    assert {r.run_id for r in dfm.runs} <= {r.run_id for r in cfg.runs}
+    assert only_agents(cfg, None) is cfg
+    with pytest.raises(ConfigError, match="dqn"):
+        only_agents(cfg, ["dqn"])

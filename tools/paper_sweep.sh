@@ -5,12 +5,14 @@
 #
 #   bash tools/paper_sweep.sh [TAG] [SWEEP_FILE] [CORES] [DEADLINE] [SWEEP OPTIONS...]
 #   e.g. bash tools/paper_sweep.sh paper-v3 params/sweeps/paper.yaml 1 18:20 --partial
+#        bash tools/paper_sweep.sh paper-v4 params/sweeps/paper.yaml 0 18:20 --partial --agents dfm
 #
 # TAG: the commit the runs are made from (default: the newest tag paper-v*). CORES: a taskset
 # core list, one run per core (default 1: the second core, leaving core 0 for development).
 # DEADLINE: no run starts that would not end by then (2h, 90m or HH:MM; default: none), and the
 # running ones checkpoint and stop at it (from paper-v2 on; `--partial` starts long runs anyway).
-# Further arguments go to `python -m fml sweep` (e.g. --partial, --checkpoint-every 10m).
+# Further arguments go to `python -m fml sweep` (e.g. --partial, --checkpoint-every 10m, and from
+# paper-v4 on --agents dfm: one process per group of agents, both on the one store).
 set -euo pipefail
 top=$(git rev-parse --show-toplevel)
 tag=${1:-$(git -C "$top" tag --list 'paper-v*' --sort=-v:refname | head -1)}

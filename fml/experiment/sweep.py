@@ -22,9 +22,9 @@ import signal
 import threading
 import time
 import traceback
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +37,7 @@ from fml.experiment.cost import estimate, fraction_left, store_index
 from fml.experiment.provenance import cpu_line, git_commit, lock_hash, package_versions
 from fml.experiment.store import ResultsStore
 from fml.experiment.train import EPISODE_COLUMNS, prepare, run
+from fml.settings import ConfigError
 
 
 @dataclass(frozen=True)
@@ -251,6 +252,7 @@ def sweep(
     deadline: float | None = None,
     checkpoint_every: tuple[int | None, float] | None = None,
     partial: bool = False,
+    agents: Sequence[str] | None = None,
 ) -> SweepReport:
     """Run (or resume) the sweep in ``source``; arguments given here win over the file's.
 
@@ -261,13 +263,15 @@ def sweep(
     in ``report.left``, stopped ones in ``report.interrupted``. SIGTERM stops the same way, at once.
     ``checkpoint_every``: ``(steps, seconds)`` as ``train --checkpoint-every`` parses it;
     ``(0, 0)`` turns checkpoints off; None: the file's ``checkpoint_every``, else every 5 min.
+    ``agents``: run only these agents' runs of the sweep (the same run ids; e.g. one process
+    per group of agents on a shared store).
     """
     import fml
 
     if not fml.CPU_PINNED:
         raise RuntimeError("FML_CPU_PIN=off: runs would not match stored runs; sweeps refuse it")
-    cfg = load_sweep(source, store=str(store) if store else None, n_jobs=n_jobs,
-                     scheduler=scheduler)  # fmt: skip
+    cfg = only_agents(load_sweep(source, store=str(store) if store else None, n_jobs=n_jobs,
+                                 scheduler=scheduler), agents)  # fmt: skip
     st = ResultsStore(cfg.store)
     st.clean_partial()
     report = SweepReport(cfg)
@@ -332,15 +336,29 @@ def sweep(
     return report
 
 
+def only_agents(cfg: SweepConfig, agents: Sequence[str] | None) -> SweepConfig:
+    """``cfg`` with only the runs of ``agents`` (None: all); an agent the sweep lacks is an error
+    naming it."""
+    if not agents:
+        return cfg
+    have = sorted({r.agent for r in cfg.runs})
+    for a in agents:
+        if a not in have:
+            raise ConfigError(f"--agents: {a!r} is not an agent of sweep {cfg.name!r}; "
+                              f"its agents: {', '.join(have)}")  # fmt: skip
+    return replace(cfg, runs=tuple(r for r in cfg.runs if r.agent in set(agents)))
+
+
 def estimate_sweep(
     source: str | Path | Mapping[str, Any], store: str | Path | None = None,
-    n_jobs: int | None = None,
+    n_jobs: int | None = None, agents: Sequence[str] | None = None,
 ) -> str:  # fmt: skip
     """A printable estimate of a sweep's cost: per cell, the runs still to do, hours per run and
     core-hours, where each estimate comes from; the totals and the wall time on the workers."""
     from fml.experiment.cost import estimate_table, makespan
 
-    cfg = load_sweep(source, store=str(store) if store else None, n_jobs=n_jobs)
+    cfg = only_agents(load_sweep(source, store=str(store) if store else None, n_jobs=n_jobs),
+                      agents)  # fmt: skip
     st = ResultsStore(cfg.store)
     stored = store_index([cfg.store])
     todo = [r for r in cfg.runs if st.status(r.run_id) != "ok"]
