@@ -6,6 +6,8 @@ STAMP  := $(VENV)/.installed
 SCALE  ?= default
 STEPS  ?= 3000
 UPGRADE ?= 0
+WORKERS ?= auto
+XDIST  := $(if $(filter 1,$(WORKERS)),,-n $(WORKERS) --dist loadfile)
 export PYTHONHASHSEED := 0
 export MPLBACKEND := Agg
 
@@ -29,13 +31,14 @@ reproduce: $(STAMP)
 study: $(STAMP)
 	$(BIN)/python -m fml study --steps $(STEPS)
 
-## Unit, contract, golden-episode and notebook tests; the 15 slowest are listed at the end.
+## Unit, contract, golden-episode and notebook tests, one worker per core (pytest-xdist; a test
+## file stays on one worker); the 15 slowest are listed at the end. WORKERS=1: in this process.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q --durations=15 $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -q --durations=15 $(XDIST) $(PYTEST_ARGS)
 
 ## The inner loop: everything but the tests marked slow (papermill runs, real runs, Dask).
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow" --durations=10 $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -q -m "not slow" --durations=10 $(XDIST) $(PYTEST_ARGS)
 
 ## ruff over the whole repository (package, tests, benchmarks, tools, notebooks).
 lint: $(STAMP)

@@ -63,6 +63,7 @@ def _python(*args, **kw):
     return subprocess.run([sys.executable, *args], capture_output=True, text=True, **kw)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "agent,task,steps,every,kill_at,params", CASES, ids=[f"{c[0]}-{c[1]}" for c in CASES]
 )
