@@ -222,3 +222,18 @@ def test_checkpoint_every_is_a_sweep_file_key_and_is_validated(tmp_path):
     # it is not part of any run's identity
     a = load_sweep({**base, "checkpoint_every": 0}).runs[0].run_id
     assert a == load_sweep(base).runs[0].run_id
+
+
+def test_a_sweep_continues_checkpointed_runs_before_starting_others(tmp_path):
+    spec = {"tasks": ["CartPole-v1"], "agents": {"random": [{}]}, "seeds": [0, 1, 2],
+            "steps": 300, "store": str(tmp_path / "s")}  # fmt: skip
+    from fml.experiment.config import load_sweep
+
+    runs = load_sweep(spec).runs
+    started = runs[2].run_id  # last in file order: without a checkpoint it would run last
+    folder = tmp_path / "s" / ".checkpoints" / started
+    folder.mkdir(parents=True)
+    (folder / "checkpoint-0000000100.pkl").write_bytes(b"not a checkpoint")  # torn: fresh start
+    with pytest.warns(UserWarning, match="bad checkpoint"):
+        report = sweep(spec, n_jobs=1, progress=False)
+    assert report.ran[0] == started and len(report.ran) == 3

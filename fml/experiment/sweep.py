@@ -256,8 +256,8 @@ def sweep(
 ) -> SweepReport:
     """Run (or resume) the sweep in ``source``; arguments given here win over the file's.
 
-    Runs start longest first (by :func:`fml.experiment.cost.estimate`, scaled by what a run's
-    checkpoint has already done). With a ``deadline`` (seconds since the epoch) no run starts
+    Runs with a checkpoint continue first, then the others start longest first (by
+    :func:`fml.experiment.cost.estimate`, scaled by what a run's checkpoint has already done). With a ``deadline`` (seconds since the epoch) no run starts
     whose estimate would end after it (``partial``: any run starts until the deadline) and the
     runs still going at the deadline checkpoint and stop (local runs only); not started ones are
     in ``report.left``, stopped ones in ``report.interrupted``. SIGTERM stops the same way, at once.
@@ -297,15 +297,19 @@ def sweep(
         every_steps=every_steps or None, every_seconds=every_seconds or 300.0,
         stop_at=deadline, stop_file=ck_root / f"STOP-{os.getpid()}",
     )  # fmt: skip
-    todo = []
+    todo, started = [], set()
     for req in cfg.runs:
         if st.status(req.run_id) == "ok":
             report.reused.append(req.run_id)
         else:
             secs = estimate(req.task, req.agent, req.steps, stored).seconds
             done = checkpoint.latest_step(ck_root / req.run_id)
+            if done:
+                started.add(req.run_id)
             todo.append((req, secs * fraction_left(req.agent, done, req.steps)))
-    todo.sort(key=lambda pair: -pair[1])  # longest first (stable: file order among equals)
+    # runs with a checkpoint first (finish what was started), then longest first (stable: file
+    # order among equals)
+    todo.sort(key=lambda pair: (pair[0].run_id not in started, -pair[1]))
     t0 = time.perf_counter()
     bar = tqdm(total=len(todo), desc=f"sweep {cfg.name}", unit="run", disable=not progress)
     left: list[RunRequest] = []
