@@ -147,6 +147,5 @@ def test_paper_scale_benchmark_regenerates_from_a_stored_fixture_without_computi
     assert set(table["agent"]) == {"random", "dfm"} and (table["runs"] == 2).all()
     assert (figs / "03_learning_curves.png").exists()
     stamp = json.loads((figs / "table2.json").read_text())["stamp"]
-    assert (
-        "scale paper" in stamp and "commits" in stamp
-    )  # Table II says which commits made its runs
+    # Table II says which commits made its runs
+    assert "scale paper" in stamp and "commits" in stamp
