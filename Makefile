@@ -9,9 +9,8 @@ UPGRADE ?= 0
 WORKERS ?= auto
 XDIST  := $(if $(filter 1,$(WORKERS)),,-n $(WORKERS) --dist loadfile)
 export PYTHONHASHSEED := 0
-export MPLBACKEND := Agg
 
-.PHONY: kernel reproduce study test test-fast lint typecheck format lab lock bench clean venv
+.PHONY: kernel reproduce study test test-fast test-lab browser lint typecheck format lab lock bench clean venv
 
 # (Re)create the venv when it is missing or older than the lock or the package metadata.
 $(STAMP): environment.lock pyproject.toml
@@ -19,6 +18,7 @@ $(STAMP): environment.lock pyproject.toml
 	$(BIN)/python -m pip install -q --upgrade "pip>=23"
 	$(BIN)/python -m pip install -q -r environment.lock
 	$(BIN)/python -m pip install -q --no-deps --no-build-isolation -e .
+	$(BIN)/python -m ipykernel install --sys-prefix --name fml --display-name "Python (fml .venv)" >/dev/null
 	@touch $(STAMP)
 
 venv: $(STAMP)
@@ -34,11 +34,11 @@ study: $(STAMP)
 ## Unit, contract, golden-episode and notebook tests, one worker per core (pytest-xdist; a test
 ## file stays on one worker); the 15 slowest are listed at the end. WORKERS=1: in this process.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q --durations=15 $(XDIST) $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -q -m "not lab" --durations=15 $(XDIST) $(PYTEST_ARGS)
 
 ## The inner loop: everything but the tests marked slow (papermill runs, real runs, Dask).
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow" --durations=10 $(XDIST) $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -q -m "not slow and not lab" --durations=10 $(XDIST) $(PYTEST_ARGS)
 
 ## ruff over the whole repository (package, tests, benchmarks, tools, notebooks).
 lint: $(STAMP)
@@ -56,6 +56,18 @@ format: $(STAMP)
 ## The project's Jupyter kernel (this .venv), registered inside the venv as "fml".
 kernel: $(STAMP)
 	$(BIN)/python -m ipykernel install --sys-prefix --name fml --display-name "Python (fml .venv)" >/dev/null
+
+## JupyterLab in a real browser: opens 00_quickstart through the UI, runs it (smoke parameters),
+## checks outputs, image and kernel; screenshots in results/lab-test/. Installs Chromium if missing.
+test-lab: kernel browser
+	$(BIN)/python -m pytest -q -p no:xdist -m lab tests/browser $(PYTEST_ARGS)
+
+## Debian's Chromium for the browser test (apt-get, as root, when it is missing).
+browser:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  echo "installing chromium (apt-get)"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq chromium >/dev/null; }
 
 ## JupyterLab on the notebooks, with the project's kernel.
 lab: kernel

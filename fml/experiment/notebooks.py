@@ -79,6 +79,24 @@ def render_html(executed: str | Path, target: str | Path) -> Path:
     return target
 
 
+def parameterized_copy(name: str, scale: str, target_dir: str | Path) -> Path:
+    """Write notebook ``name`` into ``target_dir`` with its ``scale`` parameters injected as
+    papermill does (an ``injected-parameters`` cell after the ``parameters`` cell), unexecuted:
+    what a person opens in JupyterLab to run a scale by hand (the browser test opens one)."""
+    import nbformat
+    from papermill.iorw import load_notebook_node
+    from papermill.parameterize import parameterize_notebook
+
+    params = load_params(name, scale)
+    params.setdefault("scale", scale)
+    params.setdefault("figures_dir", str(SCALE_FIGURES[scale]))
+    nb = parameterize_notebook(load_notebook_node(str(notebook_path(name))), params)
+    target = Path(target_dir) / f"{name}.ipynb"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    nbformat.write(nb, str(target))
+    return target
+
+
 def run_notebook(
     name: str,
     scale: str = "default",
