@@ -40,3 +40,42 @@ def test_the_check_catches_a_notebook_with_outputs(tmp_path):
     p = tmp_path / "dirty.ipynb"
     p.write_text(json.dumps(nb))
     assert dirty_cells(p) == [2]
+
+
+# -- teaching material: every notebook explains, says what to expect, and invites changes ----------
+
+TEACHING = ("00_quickstart", "01_model_accuracy", "02_planner_comparison", "03_benchmark")
+
+
+def _cells(name: str) -> list[dict]:
+    return json.loads((NOTEBOOKS_DIR / f"{name}.ipynb").read_text())["cells"]
+
+
+def _text(cell: dict) -> str:
+    src = cell.get("source", "")
+    return "".join(src) if isinstance(src, list) else src
+
+
+@pytest.mark.parametrize("name", TEACHING)
+def test_notebook_says_what_you_should_see_with_numbers_and_invites_changes(name):
+    cells = _cells(name)
+    prose = [_text(c) for c in cells if c["cell_type"] == "markdown"]
+    words = sum(len(p.split()) for p in prose)
+    assert words >= 600, f"{name}: {words} words of prose"
+    seen = [p for p in prose if "What you should see" in p]
+    assert len(seen) >= 2, f"{name}: {len(seen)} 'What you should see' passages"
+    # every such passage names a number from the default run, and no placeholder is left
+    for p in seen:
+        assert any(ch.isdigit() for ch in p), p[:120]
+    assert not any("_SENTENCE" in p or "TODO" in p for p in prose)
+    # a "Try this" section with at least two code cells after it, each under its own question
+    start = next(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
+                 and "## Try this" in _text(c))  # fmt: skip
+    tries = [c for c in cells[start:] if c["cell_type"] == "code"]
+    assert len(tries) >= 2, f"{name}: {len(tries)} try-this cells"
+
+
+def test_notebooks_name_the_project_kernel():
+    for path in committed_notebooks():
+        spec = json.loads(path.read_text())["metadata"]["kernelspec"]
+        assert spec["name"] == "fml", f"{path.name}: kernel {spec['name']!r}"

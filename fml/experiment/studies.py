@@ -118,6 +118,38 @@ def decision_snapshot(agent, task: str) -> dict[str, np.ndarray]:
     }  # fmt: skip
 
 
+def compare_runs(runs: Mapping[str, RunResult], n: int = 10) -> pd.DataFrame:
+    """One row per labelled run: its episodes, the mean return of its last ``n`` finished
+    episodes (Table II's metric), its best episode, the step its best episode ended at, and its
+    wall-clock seconds (a rough guide: timings depend on the machine and its load)."""
+    rows = []
+    for label, res in runs.items():
+        ep = res.episodes
+        done = ep[~ep["cut"].astype(bool)] if "cut" in ep.columns else ep
+        if done.empty:
+            done = ep
+        best = done.loc[done["return"].idxmax()]
+        rows.append({"run": label, "episodes": len(done),
+                     f"last{n}_mean": round(float(done["return"].tail(n).mean()), 1),
+                     "best": float(best["return"]), "best_at_step": int(best["step"]),
+                     "seconds": round(float(res.wall_seconds), 1)})  # fmt: skip
+    return pd.DataFrame(rows).set_index("run")
+
+
+def snapshot_gap(
+    snap: Mapping[str, np.ndarray], names: Sequence[str], at: Sequence[int] = (1, 10, 20, 40)
+) -> pd.DataFrame:
+    """How far the learned model's prediction of the chosen plan lies from the true simulator's,
+    ``|model - true|`` per state dimension (rows, ``names``) at ``at`` steps ahead (columns;
+    those beyond the plan are left out). From :func:`decision_snapshot`."""
+    model, true = np.asarray(snap["states"]), np.asarray(snap["true_states"])
+    steps = [k for k in at if 1 <= k <= len(model)]
+    gap = np.abs(model - true)  # (horizon, obs_dim)
+    return pd.DataFrame(
+        {f"{k} ahead": gap[k - 1] for k in steps}, index=list(names)[: gap.shape[1]]
+    )
+
+
 def tree_summary(model, names: Sequence[str], target: int = 0, top: int = 8) -> dict[str, Any]:
     """Depth, size and most important splits of one of the model's trees (``target`` index)."""
     est = model.estimators[target]

@@ -1,0 +1,35 @@
+"""The notebook helpers in fml.experiment.studies that the prose quotes numbers from."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fml.experiment import studies
+
+NAMES = ["cart position", "cart velocity", "pole angle", "pole angular velocity"]
+
+
+@pytest.fixture(scope="module")
+def short_run():
+    return studies.quickstart_run("CartPole-v1", 300, 0, params={"population": 10, "horizon": 10})
+
+
+def test_snapshot_gap_is_model_minus_truth_per_dimension(short_run):
+    snap = studies.decision_snapshot(short_run.agent, "CartPole-v1")
+    gap = studies.snapshot_gap(snap, NAMES, at=(1, 5, 10, 40))
+    assert list(gap.index) == NAMES
+    assert list(gap.columns) == ["1 ahead", "5 ahead", "10 ahead"]  # 40 is beyond the plan
+    expected = np.abs(snap["states"][4] - snap["true_states"][4])
+    np.testing.assert_allclose(gap["5 ahead"].to_numpy(), expected)
+    assert (gap.to_numpy() >= 0).all() and gap.to_numpy().max() > 0  # a learned model errs
+
+
+def test_compare_runs_scores_the_last_finished_episodes(short_run):
+    table = studies.compare_runs({"a": short_run}, n=3)
+    ep = short_run.episodes[~short_run.episodes["cut"]]
+    row = table.loc["a"]
+    assert row["episodes"] == len(ep)
+    assert row["last3_mean"] == pytest.approx(round(ep["return"].tail(3).mean(), 1))
+    assert row["best"] == ep["return"].max()
+    assert row["best_at_step"] == ep.loc[ep["return"].idxmax(), "step"]
+    assert isinstance(table, pd.DataFrame) and table.index.name == "run"
