@@ -33,3 +33,16 @@ def test_compare_runs_scores_the_last_finished_episodes(short_run):
     assert row["best"] == ep["return"].max()
     assert row["best_at_step"] == ep.loc[ep["return"].idxmax(), "step"]
     assert isinstance(table, pd.DataFrame) and table.index.name == "run"
+
+
+def test_error_at_is_the_mean_over_seeds_at_each_depth():
+    rows = [
+        {"task": "T", "source": "random", "setup": "tree_delta", "seed": seed, "depth": d,
+         "target": target, "normalised": d * (1 + seed) + (target == "reward")}
+        for seed in (0, 1) for d in (1, 2, 10) for target in ("state", "reward")
+    ]  # fmt: skip
+    table = studies.error_at(pd.DataFrame(rows), depths=(1, 10, 40))
+    assert list(table.columns) == ["depth 1", "depth 10"]
+    assert table.loc[("T", "random", "tree_delta"), "depth 10"] == pytest.approx(15.0)
+    reward = studies.error_at(pd.DataFrame(rows), depths=(2,), target="reward")
+    assert reward.iloc[0, 0] == pytest.approx(4.0)

@@ -226,6 +226,20 @@ def model_accuracy(
     return pd.concat(errors, ignore_index=True), pd.DataFrame(timings)
 
 
+def error_at(
+    errors: pd.DataFrame, depths: Sequence[int] = (1, 10, 40), target: str = "state"
+) -> pd.DataFrame:
+    """The mean normalised open-loop error (over seeds) at ``depths`` steps: one row per task,
+    data source and model setup, one column per depth (those beyond the rollouts left out). From
+    :func:`model_accuracy`'s ``errors``."""
+    e = errors[(errors["target"] == target) & errors["depth"].isin(list(depths))]
+    table = e.pivot_table(
+        index=["task", "source", "setup"], columns="depth", values="normalised", aggfunc="mean"
+    )
+    table.columns = [f"depth {d}" for d in table.columns]
+    return table
+
+
 # -- 02 planner comparison ---------------------------------------------------------------------------
 
 
@@ -239,9 +253,10 @@ def planners_for(task: str) -> list[str]:
 
 def planner_comparison(
     tasks: Sequence[str], budgets: Sequence[int], episodes: int, learned_steps: int,
-    seeds: Sequence[int], horizon: int = 40,
+    seeds: Sequence[int], horizon: int = 40, planners: Sequence[str] | None = None,
 ) -> pd.DataFrame:  # fmt: skip
-    """Every planner at equal model-step budgets, on the true simulator and on the learned model.
+    """Every planner (or ``planners``) at equal model-step budgets, on the true simulator and on
+    the learned model.
 
     ``world="simulator"``: mean return over ``episodes`` full episodes. ``world="learned"``: the
     DFM agent trained ``learned_steps`` steps with that planner; mean return of its last 5
@@ -250,7 +265,14 @@ def planner_comparison(
     from fml.models.simulator import supports
 
     rows = []
-    jobs = [(t, p, b, s) for t in tasks for p in planners_for(t) for b in budgets for s in seeds]
+    for t in tasks:
+        unknown = [p for p in planners or () if p not in planners_for(t)]
+        if unknown:
+            raise ValueError(
+                f"planner {unknown[0]!r} cannot act in {t}; accepted: {planners_for(t)}"
+            )
+    jobs = [(t, p, b, s) for t in tasks for p in planners_for(t) if not planners or p in planners
+            for b in budgets for s in seeds]  # fmt: skip
     for task, planner, budget, seed in tqdm(jobs, desc="planners", unit="setting"):
         extra = {} if planner == "mcts" else {"horizon": horizon}
         if supports(task):
@@ -268,15 +290,25 @@ def planner_comparison(
     return pd.DataFrame(rows)
 
 
+def param_sweep(
+    task: str, key: str, values: Sequence[Any], steps: int, seeds: Sequence[int],
+    params: Mapping[str, Any] | None = None,
+) -> pd.DataFrame:  # fmt: skip
+    """The faithful DFM agent with one parameter ``key`` (e.g. ``horizon``, ``mutation_rate``)
+    set to each of ``values``, the rest faithful or ``params``. Columns: task, ``key``, seed,
+    last10_mean (the mean return of the run's last 10 finished episodes)."""
+    rows = []
+    for v in tqdm(list(values), desc=key, unit="value"):
+        for seed in seeds:
+            res = run(prepare("dfm", task, steps, seed, {**(params or {}), key: v}))
+            ep = res.episodes[~res.episodes["cut"]]
+            rows.append({"task": resolve(task), key: v, "seed": seed,
+                         "last10_mean": ep["return"].tail(10).mean()})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
 def horizon_sweep(
     task: str, horizons: Sequence[int], steps: int, seeds: Sequence[int]
 ) -> pd.DataFrame:
     """The faithful DFM agent with RHEA at several horizons (population kept at 100)."""
-    rows = []
-    for h in tqdm(list(horizons), desc="horizons", unit="horizon"):
-        for seed in seeds:
-            res = run(prepare("dfm", task, steps, seed, {"horizon": int(h)}))
-            ep = res.episodes[~res.episodes["cut"]]
-            rows.append({"task": resolve(task), "horizon": int(h), "seed": seed,
-                         "last10_mean": ep["return"].tail(10).mean()})  # fmt: skip
-    return pd.DataFrame(rows)
+    return param_sweep(task, "horizon", [int(h) for h in horizons], steps, seeds)
