@@ -104,12 +104,7 @@ class StepAgent:
         :attr:`pause_point`, when set, is called with the observation at the top of every step
         (where a checkpoint captures the agent; it may raise to stop the run).
         """
-        if start_obs is None:
-            obs, _ = self.env.reset()
-            obs = np.asarray(obs, dtype=np.float64).ravel()
-            self.begin_episode(obs)
-        else:
-            obs = start_obs
+        obs = self._new_episode() if start_obs is None else start_obs
         for _ in range(int(total_timesteps)):
             if self.pause_point is not None:
                 self.pause_point(obs)
@@ -120,13 +115,15 @@ class StepAgent:
             self.observe(obs, action, float(reward), next_obs, bool(terminated), bool(truncated))
             if callback is not None and callback(self, self.num_timesteps) is False:
                 break
-            if terminated or truncated:
-                obs, _ = self.env.reset()
-                obs = np.asarray(obs, dtype=np.float64).ravel()
-                self.begin_episode(obs)
-            else:
-                obs = next_obs
+            obs = self._new_episode() if terminated or truncated else next_obs
         return self
+
+    def _new_episode(self) -> np.ndarray:
+        """Reset the environment, start the agent's episode; the first ``(obs_dim,)`` obs."""
+        obs, _ = self.env.reset()
+        obs = np.asarray(obs, dtype=np.float64).ravel()
+        self.begin_episode(obs)
+        return obs
 
     # -- acting without learning (SB3's predict contract) -------------------------------------
     def policy(
