@@ -44,7 +44,13 @@ def test_the_check_catches_a_notebook_with_outputs(tmp_path):
 
 # -- teaching material: every notebook explains, says what to expect, and invites changes ----------
 
-TEACHING = ("00_quickstart", "01_model_accuracy", "02_planner_comparison", "03_benchmark")
+TEACHING = (
+    "00_quickstart",
+    "01_model_accuracy",
+    "02_planner_comparison",
+    "03_benchmark",
+    "05_build_it_yourself",
+)
 
 
 def _cells(name: str) -> list[dict]:
@@ -64,15 +70,19 @@ def test_notebook_says_what_you_should_see_with_numbers_and_invites_changes(name
     assert words >= 600, f"{name}: {words} words of prose"
     seen = [p for p in prose if "What you should see" in p]
     assert len(seen) >= 2, f"{name}: {len(seen)} 'What you should see' passages"
-    # every such passage names a number from the default run, and no placeholder is left
+    # every such passage names a number from the default run (or the literal output to expect),
+    # and no placeholder is left
     for p in seen:
-        assert any(ch.isdigit() for ch in p), p[:120]
+        assert any(ch.isdigit() for ch in p) or "`" in p, p[:120]
     assert not any("_SENTENCE" in p or "TODO" in p for p in prose)
     # a "Try this" section with at least two code cells after it, each under its own question
     start = next(i for i, c in enumerate(cells) if c["cell_type"] == "markdown"
                  and "## Try this" in _text(c))  # fmt: skip
+    # code cells after it (they run in the smoke test), or, where the agent is written in the
+    # cells above (05), one-line edits listed in it
     tries = [c for c in cells[start:] if c["cell_type"] == "code"]
-    assert len(tries) >= 2, f"{name}: {len(tries)} try-this cells"
+    edits = [ln for ln in _text(cells[start]).splitlines() if ln.startswith("- `")]
+    assert len(tries) + len(edits) >= 2, f"{name}: {len(tries)} try-this cells, {len(edits)} edits"
 
 
 def test_notebooks_name_the_project_kernel():
