@@ -132,3 +132,29 @@ def test_refits_over_threads_equal_sequential_refits():
         one, many = (m.packed for m in models)
         np.testing.assert_array_equal(one.nodes, many.nodes)
         np.testing.assert_array_equal(one.value, many.value)
+
+
+def test_a_pickled_model_packs_its_trees_again():
+    """Checkpoints pickle the model without its packed trees, and unpickling packs the fitted
+    trees again in this version's layout, also when the pickle holds packed trees of another
+    layout (a checkpoint written before the layout changed): predictions stay the fitted
+    trees' own."""
+    import dataclasses
+    import pickle
+
+    model = DecomposedForwardModel(2, 1, ModelConfig(), np.random.default_rng(3))
+    rng = np.random.default_rng(0)
+    s = rng.normal(size=(401, 2))
+    _feed(model, s, rng.integers(0, 2, size=400), list(rng.normal(size=400)))
+    model.fit()
+    X = rng.normal(size=(300, model.n_features))
+    want = model.predict_targets(X)
+    assert model.__getstate__()["packed"] is None
+    again = pickle.loads(pickle.dumps(model))
+    np.testing.assert_array_equal(again.packed.nodes, model.packed.nodes)
+    np.testing.assert_array_equal(again.predict_targets(X), want)
+    old = dict(model.__dict__)  # as an earlier version pickled it: a foreign layout inside
+    old["packed"] = dataclasses.replace(model.packed, nodes=model.packed.nodes[::-1].copy())
+    restored = DecomposedForwardModel.__new__(DecomposedForwardModel)
+    restored.__setstate__(old)
+    np.testing.assert_array_equal(restored.predict_targets(X), want)

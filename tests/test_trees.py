@@ -110,8 +110,8 @@ def test_parallel_rollout_equals_serial():
 
 
 def test_grown_trees_pack_as_their_estimators_do():
-    """The exact builder's arrays pack (preorder taken as given) exactly as the sklearn
-    estimators made from them pack (relabelled by a depth-first walk)."""
+    """The exact builder's arrays pack exactly as the sklearn estimators made from them pack
+    (both relabelled breadth-first)."""
     from fml.models.cart import SortedInputs, grow_tree
 
     rng = np.random.default_rng(4)

@@ -109,6 +109,23 @@ class DecomposedForwardModel:
         self.fit_seconds = 0.0
         self.n_fits = 0
 
+    # -- pickling (checkpoints, copies) --------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        """Everything but the packed trees: they are a function of the fitted trees, rebuilt by
+        :meth:`__setstate__`, so a checkpoint neither stores them twice nor pins their layout."""
+        state = self.__dict__.copy()
+        state["packed"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore, and pack the fitted trees again in this version's layout (a checkpoint
+        written by an earlier version may hold packed trees in another layout)."""
+        self.__dict__.update(state)
+        self.packed = None
+        fitted = self._fitted
+        if fitted and self.config.compiled and all(trees.is_packable(f) for f in fitted):
+            self.packed = trees.pack(fitted)
+
     # -- data ----------------------------------------------------------------------------------
     def features(self, history: History, action: np.ndarray) -> np.ndarray:
         """Input rows ``(batch, n_features)`` for ``history`` and the ``action (batch, A)`` taken."""

@@ -9,7 +9,9 @@ then divides by their number. The kernels here do exactly that, so their predict
 Packed layout (:class:`PackedTrees`): nodes of all trees concatenated; ``tree_start[k]`` is the
 first node of tree ``k`` (``tree_start[-1]`` the total); target ``j`` (a state dimension, the
 reward, or the termination classifier's P(terminal)) averages trees
-``target_start[j] .. target_start[j + 1] - 1``.
+``target_start[j] .. target_start[j + 1] - 1``. Within a tree the nodes are in breadth-first
+order with siblings side by side (see :data:`NODE`): the levels every walk passes through sit
+together at the front, a few cache lines, instead of spread over the whole tree.
 """
 
 from __future__ import annotations
@@ -24,11 +26,13 @@ from sklearn.tree import DecisionTreeClassifier, DecisionTreeRegressor
 from fml.models.cart import GrownTree
 
 NODE = np.dtype([("threshold", np.float32), ("link", np.int32)])
-"""A node as the kernels read it: 8 bytes, one load. Nodes are stored in depth-first preorder, so
-a node's left child is the next node; ``link`` holds the right child (index within its tree)
-times 128 plus the feature. ``threshold`` is the largest float32 not above sklearn's float64
-threshold, so for a float32 input ``x <= threshold`` here exactly when ``float64(x) <=
-threshold`` there. A leaf has threshold -inf and links to itself: every input stays."""
+"""A node as the kernels read it: 8 bytes, one load. A tree's nodes are numbered breadth-first
+(the root is 0) with the two children of a node side by side, left first: ``link`` holds the
+left child's index (within its tree) times 128 plus the feature, and the next node is
+``link >> 7`` plus 1 if the input goes right (``x > threshold``), 0 if it goes left: arithmetic,
+no branch. ``threshold`` is the largest float32 not above sklearn's float64 threshold, so for a
+float32 input ``x <= threshold`` here exactly when ``float64(x) <= threshold`` there. A leaf has
+threshold +inf and links to itself: every input stays."""
 FEATURE_BITS = 7
 """Bits of ``link`` that hold the feature (at most 127 features; 2**24 nodes per tree)."""
 
@@ -39,11 +43,12 @@ class PackedTrees:
 
     Leaves are self-loops (see :data:`NODE`), so a walk of ``depth[k]`` levels from the root of
     tree ``k`` ends at the right leaf without a branch on "is this a leaf": the kernels walk
-    several inputs through a tree at once, branch-free, which lets the CPU overlap their memory
-    loads (about 3x faster than one input at a time).
+    :data:`LANES` inputs through a tree at once, branch-free, which lets the CPU overlap their
+    memory loads. ``benchmarks/rollout_speed.py`` measures this layout and walk against the
+    kernel they replaced (preorder layout, a branch per step).
     """
 
-    nodes: np.ndarray  # (n_nodes,) NODE records, each tree in depth-first preorder
+    nodes: np.ndarray  # (n_nodes,) NODE records, each tree breadth-first, siblings paired
     value: np.ndarray  # (n_nodes,) float64: leaf prediction (same order)
     tree_start: np.ndarray  # (n_trees + 1,) int64
     depth: np.ndarray  # (n_trees,) int64
@@ -93,46 +98,40 @@ def _leaf_values(tree) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _fill(left, right, feat, thr, val, nodes, value, preorder):
-    """One tree's nodes into the packed arrays, in depth-first preorder (sklearn's own order
-    for its depth-first builder; relabelled otherwise, unless ``preorder`` says the nodes are
-    in it already). Returns False if the tree does not fit :data:`NODE` (too many nodes)."""
+def _fill(left, right, feat, thr, val, nodes, value):
+    """One tree's nodes (sklearn's arrays, any numbering with the root at 0) into the packed
+    arrays in the breadth-first sibling-pair order of :data:`NODE`. Returns False if the tree
+    does not fit :data:`NODE` (too many nodes)."""
     n = left.shape[0]
     if n >= 1 << (31 - FEATURE_BITS):
         return False
-    if preorder:  # the labels are the preorder indices already
-        new = np.empty(0, dtype=np.int64)
-        order = np.empty(0, dtype=np.int64)
-    else:
-        new = np.empty(n, dtype=np.int64)  # preorder index of each sklearn node
-        order = np.empty(n, dtype=np.int64)
-        stack = np.empty(n + 1, dtype=np.int64)
-        top = 1
-        stack[0] = 0
-        k = 0
-        while top > 0:
-            top -= 1
-            i = stack[top]
-            new[i] = k
-            order[k] = i
-            k += 1
-            if left[i] != -1:
-                stack[top] = right[i]
-                stack[top + 1] = left[i]
-                top += 2
+    new = np.empty(n, dtype=np.int64)  # packed index of each sklearn node
+    order = np.empty(n, dtype=np.int64)  # sklearn node at each packed index
+    new[0] = 0
+    order[0] = 0
+    head = 0
+    tail = 1
+    while head < tail:
+        i = order[head]
+        head += 1
+        if left[i] != -1:
+            new[left[i]] = tail
+            new[right[i]] = tail + 1
+            order[tail] = left[i]
+            order[tail + 1] = right[i]
+            tail += 2
     for k in range(n):
-        i = k if preorder else order[k]
+        i = order[k]
         value[k] = val[i]
         if left[i] == -1:
-            nodes[k].threshold = -np.inf
+            nodes[k].threshold = np.inf
             nodes[k].link = k << FEATURE_BITS
         else:
             t = np.float32(thr[i])
             if np.float64(t) > thr[i]:  # rounded up: step down to the float32 below
                 t = np.nextafter(t, np.float32(-np.inf))
             nodes[k].threshold = t
-            r = right[i] if preorder else new[right[i]]
-            nodes[k].link = (r << FEATURE_BITS) | feat[i]
+            nodes[k].link = (new[left[i]] << FEATURE_BITS) | feat[i]
     return True
 
 
@@ -141,14 +140,14 @@ def pack(estimators: list) -> PackedTrees:
 
     An entry may also be a :class:`fml.models.cart.GrownTree` (the exact builder's arrays,
     packed without building a sklearn estimator)."""
-    # per target: its trees as (left, right, feature, threshold, leaf value, depth, preorder)
+    # per target: its trees as (left, right, feature, threshold, leaf value, depth)
     per_target = []
     for est in estimators:
         if isinstance(est, GrownTree):
             if est.n_features >= 1 << FEATURE_BITS:
                 raise TypeError(f"cannot pack trees over {est.n_features} features")
             per_target.append([(est.left, est.right, est.feature, est.threshold, est.value,
-                                est.max_depth, True)])  # fmt: skip
+                                est.max_depth)])  # fmt: skip
             continue
         trees = tree_list(est)
         if trees is None or not is_packable(est):
@@ -156,16 +155,16 @@ def pack(estimators: list) -> PackedTrees:
         if trees[0].n_features_in_ >= 1 << FEATURE_BITS:
             raise TypeError(f"cannot pack trees over {trees[0].n_features_in_} features")
         per_target.append([(t.tree_.children_left, t.tree_.children_right, t.tree_.feature,
-                            t.tree_.threshold, _leaf_values(t), t.tree_.max_depth, False)
+                            t.tree_.threshold, _leaf_values(t), t.tree_.max_depth)
                            for t in trees])  # fmt: skip
     total = sum(len(tr[0]) for trees in per_target for tr in trees)
     value = np.empty(total, dtype=np.float64)
     nodes = np.empty(total, dtype=NODE)
     tree_start, target_start, depths = [0], [0], []
     for trees in per_target:
-        for left, right, feat, thr, val, depth, preorder in trees:
+        for left, right, feat, thr, val, depth in trees:
             a, b = tree_start[-1], tree_start[-1] + len(left)
-            if not _fill(left, right, feat, thr, val, nodes[a:b], value[a:b], preorder):
+            if not _fill(left, right, feat, thr, val, nodes[a:b], value[a:b]):
                 raise TypeError(f"cannot pack a tree of {len(left)} nodes")
             depths.append(int(depth))
             tree_start.append(b)
@@ -181,11 +180,17 @@ def pack(estimators: list) -> PackedTrees:
 
 LANES = 16
 """Inputs walked through a tree together by the kernels."""
+_U = numba.uint64
+_FEATURE_MASK = (1 << FEATURE_BITS) - 1
 
 
 @numba.njit(cache=True)
-def _block_target(x32, nb, j, nodes, value, tree_start, depth, target_start, node, out):
-    """Target ``j`` for the first ``nb`` rows of ``x32 (LANES, n_features)`` into ``out``."""
+def _block_target(xT, nb, j, nodes, value, tree_start, depth, target_start, node, out):
+    """Target ``j`` for the first ``nb`` columns of ``xT (n_features, LANES)`` into ``out``.
+
+    Each step of a walk is arithmetic (see :data:`NODE`): a conditional ``right if x > t else
+    left`` compiles to a branch that the data decides, mispredicted about half the time. Indices
+    are unsigned, so numba emits no negative-index wraparound."""
     t0 = target_start[j]
     t1 = target_start[j + 1]
     for b in range(nb):
@@ -195,19 +200,20 @@ def _block_target(x32, nb, j, nodes, value, tree_start, depth, target_start, nod
         for b in range(nb):
             node[b] = 0  # (index within the tree)
         for _ in range(depth[k]):
-            moved = False
+            moved = 0
             for b in range(nb):
                 nd = node[b]
-                rec = nodes[root + nd]
+                rec = nodes[_U(root + nd)]
+                link = np.int64(rec.link)
                 # sklearn: left when float32(x) <= threshold (in float64; see NODE)
-                f = rec.link & ((1 << FEATURE_BITS) - 1)
-                nxt = (rec.link >> FEATURE_BITS) if x32[b, f] > rec.threshold else nd + 1
-                moved |= nxt != nd
+                go = np.int64(xT[_U(link & _FEATURE_MASK), _U(b)] > rec.threshold)
+                nxt = (link >> FEATURE_BITS) + go
+                moved |= nxt ^ nd
                 node[b] = nxt
-            if not moved:  # every lane sits at a leaf
+            if moved == 0:  # every lane sits at a leaf
                 break
         for b in range(nb):
-            out[b] += value[root + node[b]]
+            out[b] += value[_U(root + node[b])]
     if t1 - t0 > 1:
         for b in range(nb):
             out[b] /= t1 - t0
@@ -217,14 +223,14 @@ def _block_target(x32, nb, j, nodes, value, tree_start, depth, target_start, nod
 def _predict(X, nodes, value, tree_start, depth, target_start, out):
     n, n_feat = X.shape
     n_targets = target_start.shape[0] - 1
-    x32 = np.empty((LANES, n_feat), dtype=np.float32)
+    x32 = np.empty((n_feat, LANES), dtype=np.float32)
     node = np.empty(LANES, dtype=np.int64)
     col = np.empty(LANES, dtype=np.float64)
     for i0 in range(0, n, LANES):
         nb = min(LANES, n - i0)
         for b in range(nb):
             for f in range(n_feat):
-                x32[b, f] = X[i0 + b, f]
+                x32[f, b] = X[i0 + b, f]
         for j in range(n_targets):
             _block_target(x32, nb, j, nodes, value, tree_start, depth, target_start, node, col)  # fmt: skip
             for b in range(nb):
@@ -265,7 +271,7 @@ def _rollout_block(
     H = plans.shape[1]
     A = plans.shape[2]
     n_feat = m * D + m * A
-    x32 = np.empty((LANES, n_feat), dtype=np.float32)
+    x32 = np.empty((n_feat, LANES), dtype=np.float32)  # inputs of the block, transposed
     node = np.empty(LANES, dtype=np.int64)
     col = np.empty(LANES, dtype=np.float64)
     rew = np.empty(LANES, dtype=np.float64)
@@ -290,11 +296,11 @@ def _rollout_block(
             f = 0
             for i in range(m):
                 for d in range(D):
-                    x32[b, f] = o[b, i, d]
+                    x32[f, b] = o[b, i, d]
                     f += 1
             for i in range(m):
                 for k in range(A):
-                    x32[b, f] = a[b, i, k]
+                    x32[f, b] = a[b, i, k]
                     f += 1
         _block_target(x32, nb, reward_target, nodes, value,
                       tree_start, depth, target_start, node, rew)  # fmt: skip
