@@ -22,7 +22,7 @@ deadline=${4:-}
 shift $(( $# < 4 ? $# : 4 ))
 if [ -z "$tag" ] || ! git -C "$top" rev-parse -q --verify "$tag^{commit}" >/dev/null; then
   # a clone without the tag: recreate it from the commit the stored runs were made from
-  tag=${tag:-paper-v5}
+  tag=${tag:-paper-v6}
   sha=$(awk -v t="$tag" '$1 == t {print $2}' "$top/params/sweeps/paper.commit")
   [ -n "$sha" ] || { echo "no commit for tag $tag in params/sweeps/paper.commit" >&2; exit 2; }
   git -C "$top" tag "$tag" "$sha"
