@@ -1,0 +1,503 @@
+"""The builder: sklearn's depth-first tree growth, node by node, on presorted inputs."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from fml.models.cart._common import EPSILON, FEATURE_THRESHOLD, TREE_LEAF, TREE_UNDEFINED
+from fml.models.cart._criterion import (
+    _exactness,
+    _low_bit,
+    _order_err,
+    _quotient_err,
+    _tied_upper_bound,
+    _update,
+)
+from fml.models.cart._partition import _partition_final
+from fml.models.cart._recovery import _invalidate, _recover
+from fml.models.cart._sorting import _replay
+from fml.models.cart._splitter import (
+    BLOCK_MIN,
+    _next_split,
+    _rand_int,
+    _scan_blocks,
+    _scan_order_free,
+)
+
+
+@numba.njit(cache=True, nogil=True)
+def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr, imp,
+           nsamp, val, mgl):  # fmt: skip
+    """Grow one tree; fills the node arrays, returns (node_count, max_depth, n_uncertain,
+    n_replayed, n_recovered): ``n_replayed`` nodes replayed sklearn's sample order.
+
+    A node is grown *replayed* (sklearn's sample order reproduced, ties included, so every sum
+    is taken in sklearn's order) or *order-free*: where every sum of its targets is exact in any
+    order (:func:`_exactness`), no order can change a sum, a proxy, a split or a value, so no tie
+    is replayed. Order-freedom passes to every descendant (their sums are sub-sums), and a
+    replayed node's parent is replayed, so replayed nodes always know sklearn's order.
+    Squared sums may still round in order-free nodes: impurities may then differ from sklearn's
+    in the last bits. Where a leaf or improvement test falls within that rounding (sklearn's
+    summation order could decide either way), sklearn's order at the node is recovered
+    (:func:`_recover`; counted in ``n_recovered``) and the node replayed; mode 2 instead decides
+    it with our value and counts it in ``n_uncertain``.
+
+    ``mode``: 0 replays every node; 1 grows order-free wherever sums are exact; 2 as 1 without
+    recovery (a diagnostic). Node modes: 0 replayed, 1 order-free, 2 order-free with exact
+    squared sums (nothing can differ below).
+    """
+    F, n = XT.shape
+    S = root_sorted.copy()  # per-feature sorted sample order (int32), split stably down the tree
+    gv = np.empty(n, dtype=np.float32)  # a feature's values in its sorted order (replayed nodes)
+    ties = np.empty(n, dtype=np.int64)  # scratch of _replay
+    pending = np.empty(F, dtype=np.int64)
+    samples = np.arange(n).astype(np.int32)  # sklearn's sample order, replayed (mode 0)
+    low = np.empty(n, dtype=np.int16)  # per target: exponent of its lowest set bit
+    bits = np.empty(n, dtype=np.int16)  # and its significant bits
+    for q in range(n):
+        low[q], bits[q] = _low_bit(y[q])
+    features = np.arange(F)
+    constant_features = np.zeros(F, dtype=np.int64)
+    fv = np.empty(n, dtype=np.float32)
+    tmp = np.empty(n, dtype=np.int32)
+    goes_left = np.zeros(n, dtype=np.uint8)
+    skip = np.zeros(F, dtype=np.bool_)
+    state = np.empty(1, dtype=np.uint32)
+    state[0] = np.uint32(seed)
+    # per node, to recover sklearn's order where a test needs it (_recover): region, split
+    # position, parent and side, what samples[] holds there (nE, nPL, nPR), the features sorted
+    # there and their ties (nseq, ntie, nlen; nanch: one without ties), children's impurities
+    cap = left.shape[0]
+    nstart = np.empty(cap, dtype=np.int64)
+    nsplit = np.empty(cap, dtype=np.int64)
+    npar = np.empty(cap, dtype=np.int64)
+    nside = np.empty(cap, dtype=np.bool_)
+    nmode = np.empty(cap, dtype=np.int8)
+    nE = np.empty(cap, dtype=np.bool_)
+    nPL = np.empty(cap, dtype=np.bool_)
+    nPR = np.empty(cap, dtype=np.bool_)
+    nanch = np.empty(cap, dtype=np.bool_)
+    nseq = np.empty((cap, F), dtype=np.int16)
+    ntie = np.empty((cap, F), dtype=np.bool_)
+    nlen = np.zeros(cap, dtype=np.int64)
+    cimp = np.empty((cap, 2), dtype=np.float64)
+    cexl = np.empty(cap, dtype=np.bool_)
+    cexr = np.empty(cap, dtype=np.bool_)
+    path = np.empty(n + 1, dtype=np.int64)
+    stamp = np.zeros(n + 1, dtype=np.int64)  # _recover's marks: stamp[0] the last token used
+    RS = np.empty((F, n), dtype=np.int32)  # _recover's sorted orders (allocated untouched)
+    free = mode == 2
+    n_recovered = 0
+    # stack of (start, end, depth, parent, is_left, n_constant, f_ord, parent's node mode),
+    # impurity and its error bound
+    st_i = np.empty((n + 1, 8), dtype=np.int64)
+    st_f = np.empty(n + 1, dtype=np.float64)
+    st_e = np.zeros(n + 1, dtype=np.float64)  # mode 1: bound on |impurity - sklearn's impurity|
+    top = 0
+    st_i[0, 0], st_i[0, 1], st_i[0, 2], st_i[0, 3], st_i[0, 4], st_i[0, 5] = 0, n, 0, -2, 0, 0
+    st_i[0, 6] = 0
+    st_i[0, 7] = -1  # the root: its sample order is sklearn's (0..n-1)
+    st_f[0] = np.inf
+    top = 1
+    w_total = float(n)
+    node_count = 0
+    max_depth = 0
+    n_uncertain = 0
+    n_replayed = 0
+    first = True
+    while top > 0:
+        top -= 1
+        start, end, depth, parent, is_left, n_known = (
+            st_i[top, 0],
+            st_i[top, 1],
+            st_i[top, 2],
+            st_i[top, 3],
+            st_i[top, 4],
+            st_i[top, 5],
+        )
+        f_ord = st_i[top, 6]  # a feature whose order S[f_ord, start:end] holds the node's samples
+        parent_mode = st_i[top, 7]
+        impurity = st_f[top]
+        imp_err = st_e[top]
+        n_node = end - start
+        # this node's mode: 0 replayed, 1 order-free (squared sums may round), 2 exact throughout
+        # samples[start:end] holds sklearn's order: the root's, or the parent's partition done
+        entry_exact = parent < 0 or (nPL[parent] if is_left else nPR[parent])
+        if parent >= 0 and (cexl[parent] if is_left else cexr[parent]):  # recovered (_recover)
+            impurity = cimp[parent, 0 if is_left else 1]
+            imp_err = 0.0
+        if mode == 0:
+            node_mode = 0
+        elif parent_mode == 2:
+            node_mode = 2
+        else:
+            sums_ok, sq_ok = _exactness(y, low, bits, S[f_ord] if not entry_exact else samples,
+                                        start, end)  # fmt: skip
+            node_mode = 2 if sq_ok else 1 if sums_ok else 0
+            if parent_mode == 1 and node_mode == 0:
+                node_mode = 1  # (sums stay exact below an order-free node)
+        if node_mode == 0:
+            n_replayed += 1
+        # criterion.init: sums in the node's sample order (order-free: any order; sklearn's where
+        # it is known, for exact squared sums)
+        sum_total = 0.0
+        sq_total = 0.0
+        w_node = 0.0
+        if entry_exact:
+            for q in range(start, end):
+                yi = y[samples[q]]
+                sum_total += 1.0 * yi
+                sq_total += (1.0 * yi) * yi
+                w_node += 1.0
+        else:
+            for q in range(start, end):
+                yi = y[S[f_ord, q]]
+                sum_total += 1.0 * yi
+                sq_total += (1.0 * yi) * yi
+                w_node += 1.0
+        is_leaf = n_node < 2
+        if first:
+            impurity = sq_total / w_node - (sum_total / w_node) ** 2
+            first = False
+        is_leaf = is_leaf or impurity <= EPSILON
+        best_pos = end
+        best_f = 0
+        best_thr = 0.0
+        best_mgl = False
+        imp_left = np.inf
+        imp_right = np.inf
+        err_left = 0.0
+        err_right = 0.0
+        improvement = -np.inf
+        n_total = n_known
+        replay_now = node_mode == 0
+        rewritten = False
+        if not is_leaf:
+            lazy = -1  # feature whose sorted order samples[start:end] should hold, if any
+            n_pending = 0  # tied features sorted since then (replayed in order when needed)
+            abs_total = 0.0
+            if node_mode == 0:
+                for q in range(start, end):
+                    abs_total += abs(y[samples[q]])
+            best_proxy = -np.inf
+            n_rec = 0  # the sorts recorded (order-free nodes)
+            f_i = F
+            n_visited = 0
+            n_found = 0
+            n_drawn = 0
+            while f_i > n_total and (n_visited < F or n_visited <= n_found + n_drawn):
+                n_visited += 1
+                f_j = _rand_int(n_drawn, f_i - n_found, state)
+                if f_j < n_known:
+                    features[n_drawn], features[f_j] = features[f_j], features[n_drawn]
+                    n_drawn += 1
+                    continue
+                f_j += n_found
+                f = features[f_j]
+                # sort samples[start:end] by feature f, as sklearn would
+                Xf = XT[f]
+                iv = S[f]  # the sorted order: Xf[iv[q]], y[iv[q]] at position q
+                tied = False
+                if node_mode == 0:
+                    if has_ties[f]:
+                        for q in range(start + 1, end):
+                            if Xf[iv[q]] == Xf[iv[q - 1]]:
+                                tied = True
+                                break
+                    if tied:
+                        # sklearn's sort of tied values depends on the order it starts from:
+                        # defer the replay until the exact order is needed (below, or after the
+                        # loop); an all-equal sort changes nothing
+                        if Xf[iv[end - 1]] != Xf[iv[start]]:
+                            pending[n_pending] = f
+                            n_pending += 1
+                    else:  # distinct values: the sorted order is unique (kept lazily)
+                        lazy = f
+                        n_pending = 0
+                    if Xf[iv[end - 1]] != Xf[iv[start]]:  # record the sort, for _recover
+                        nseq[node_count, n_rec] = f
+                        ntie[node_count, n_rec] = tied
+                        n_rec += 1
+                if Xf[iv[end - 1]] <= Xf[iv[start]] + FEATURE_THRESHOLD:
+                    if node_mode == 1 and Xf[iv[end - 1]] != Xf[iv[start]]:
+                        # sklearn sorted it (no effect when all values are equal): record it
+                        if has_ties[f]:
+                            for q in range(start + 1, end):
+                                if Xf[iv[q]] == Xf[iv[q - 1]]:
+                                    tied = True
+                                    break
+                        nseq[node_count, n_rec] = f
+                        ntie[node_count, n_rec] = tied
+                        n_rec += 1
+                    features[f_j], features[n_total] = features[n_total], features[f_j]
+                    n_found += 1
+                    n_total += 1
+                    continue
+                f_i -= 1
+                features[f_i], features[f_j] = features[f_j], features[f_i]
+                if node_mode == 0:
+                    for q in range(start, end):
+                        gv[q] = Xf[iv[q]]
+                    vals = gv
+                if tied and node_mode == 0:
+                    # Bound this feature's proxies from sums in our (stable) tie order: if even
+                    # the bound cannot beat the best, the exact sums cannot either.
+                    upper = _tied_upper_bound(gv, y, iv, start, end, sum_total, w_node, abs_total)
+                    if not (upper > best_proxy):
+                        continue
+                    # replay sklearn's sorts since the last unique order, this one last
+                    _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end, ties)
+                    lazy = -1
+                    n_pending = 0
+                    vals = fv
+                    iv = samples
+                if node_mode != 0:
+                    if n_node >= BLOCK_MIN:
+                        proxy, p, tied = _scan_blocks(Xf, y, iv, start, end, sum_total, w_node,
+                                                      best_proxy, inv, has_ties[f])  # fmt: skip
+                    else:
+                        proxy, p, tied = _scan_order_free(Xf, y, iv, start, end, sum_total,
+                                                          w_node, best_proxy, inv)  # fmt: skip
+                    if node_mode == 1:  # record the sort, for _recover
+                        nseq[node_count, n_rec] = f
+                        ntie[node_count, n_rec] = tied
+                        n_rec += 1
+                    if p < end:
+                        best_proxy = proxy
+                        best_pos = p
+                        best_f = f
+                        best_thr = np.float64(Xf[iv[p - 1]]) / 2.0 + np.float64(Xf[iv[p]]) / 2.0
+                        best_mgl = (p - start) > (end - p)
+                    continue
+                # criterion.reset, then scan the split positions
+                sum_left = 0.0
+                w_left = 0.0
+                pos = start
+                p = start
+                while p < end:
+                    p = _next_split(vals, p, end)
+                    p_prev = p - 1
+                    if p == end:
+                        continue
+                    sum_left, w_left = _update(y, iv, pos, p, end, sum_left, w_left, sum_total,
+                                               w_node)  # fmt: skip
+                    w_right = w_node - w_left
+                    sum_right = sum_total - sum_left
+                    pos = p
+                    proxy = sum_left * sum_left / w_left + sum_right * sum_right / w_right
+                    if proxy > best_proxy:
+                        best_proxy = proxy
+                        best_pos = p
+                        best_f = f
+                        best_thr = np.float64(vals[p_prev]) / 2.0 + np.float64(vals[p]) / 2.0
+                        best_mgl = (p - start) > (end - p)
+            nlen[node_count] = n_rec
+            if node_mode == 1:
+                # what sklearn's sorts left here: a unique order (the last feature without
+                # ties), then the tied features sorted since (replayed where needed)
+                lazy = -1
+                n_pending = 0
+                for j in range(n_rec):
+                    if ntie[node_count, j]:
+                        pending[n_pending] = nseq[node_count, j]
+                        n_pending += 1
+                    else:
+                        lazy = nseq[node_count, j]
+                        n_pending = 0
+            replay_now = node_mode == 0
+            if best_pos < end and node_mode != 0:
+                # sums are exact in any order: take the children's from the best feature's order
+                sum_left = 0.0
+                w_left = 0.0
+                sq_left = 0.0
+                for q in range(start, best_pos):
+                    yi = y[S[best_f, q]]
+                    sum_left += 1.0 * yi
+                    sq_left += 1.0 * yi * yi
+                    w_left += 1.0
+                w_right = w_node - w_left
+                sum_right = sum_total - sum_left
+                sq_right = sq_total - sq_left
+                imp_left = sq_left / w_left - (sum_left / w_left) ** 2
+                imp_right = sq_right / w_right - (sum_right / w_right) ** 2
+                improvement = (w_node / w_total) * (
+                    impurity - (w_right / w_node * imp_right) - (w_left / w_node * imp_left)
+                )
+                if node_mode == 1:
+                    # Our squared sums run in another order than sklearn's (the node's total
+                    # excepted where its order is sklearn's): bound the difference, and where
+                    # it could flip the improvement test or a child's leaf test, replay
+                    # sklearn's order here if it is known, else count the test.
+                    e_tot = 0.0 if entry_exact else _order_err(w_node, sq_total)
+                    e_l = _order_err(w_left, sq_left)
+                    e_r = e_tot + e_l
+                    if e_r > 0.0:
+                        e_r += EPSILON * abs(sq_right)
+                    err_left = _quotient_err(e_l, w_left, sq_left, imp_left)
+                    err_right = _quotient_err(e_r, w_right, sq_right, imp_right)
+                    err_imp = (w_node / w_total) * (
+                        imp_err + w_right / w_node * err_right + w_left / w_node * err_left
+                    )
+                    if err_imp > 0.0:
+                        err_imp += (
+                            4.0
+                            * EPSILON
+                            * (w_node / w_total)
+                            * (abs(impurity) + abs(imp_right) + abs(imp_left))
+                        )
+                    unsure = (
+                        (err_imp > 0.0 and abs(improvement + EPSILON) <= err_imp)
+                        or (w_left >= 2.0 and err_left > 0.0
+                            and abs(imp_left - EPSILON) <= err_left)
+                        or (w_right >= 2.0 and err_right > 0.0
+                            and abs(imp_right - EPSILON) <= err_right)
+                    )  # fmt: skip
+                    if unsure:
+                        if entry_exact and imp_err == 0.0:
+                            replay_now = True
+                        elif free:
+                            n_uncertain += 1
+                        else:
+                            # recover sklearn's order here (and its impurity), then replay
+                            _recover(XT, y, S, samples, fv, parent, not is_left, path, nstart,
+                                     nsamp, nsplit, npar, nside, nE, nPL, nPR, nanch, nmode,
+                                     nseq, ntie, nlen, feat, thr, cimp, cexl, cexr, root_sorted,
+                                     stamp, RS, ties)  # fmt: skip
+                            impurity = cimp[parent, 0 if is_left else 1]
+                            sq_total = 0.0  # criterion.init's, in sklearn's order
+                            for q in range(start, end):
+                                yi = y[samples[q]]
+                                sq_total += (1.0 * yi) * yi
+                            entry_exact = True
+                            n_recovered += 1
+                            replay_now = True
+            if replay_now:
+                # the order the last sorts left
+                _replay(XT, S, samples, fv, lazy, pending, n_pending, start, end, ties)
+                rewritten = True
+                err_left = 0.0
+                err_right = 0.0
+            lazy = -1
+            n_pending = 0
+            if replay_now and best_pos < end:
+                _partition_final(XT, samples, best_f, best_thr, start, end)
+                # reset + update(best_pos) on the partitioned order, children impurity
+                sum_left, w_left = _update(y, samples, start, best_pos, end, 0.0, 0.0, sum_total,
+                                           w_node)  # fmt: skip
+                w_right = w_node - w_left
+                sum_right = sum_total - sum_left
+                sq_left = 0.0
+                for q in range(start, best_pos):
+                    yi = y[samples[q]]
+                    sq_left += 1.0 * yi * yi
+                sq_right = sq_total - sq_left
+                imp_left = sq_left / w_left - (sum_left / w_left) ** 2
+                imp_right = sq_right / w_right - (sum_right / w_right) ** 2
+                improvement = (w_node / w_total) * (
+                    impurity - (w_right / w_node * imp_right) - (w_left / w_node * imp_left)
+                )
+            # constant-feature bookkeeping
+            for k in range(n_known):
+                features[k] = constant_features[k]
+            for k in range(n_found):
+                constant_features[n_known + k] = features[n_known + k]
+            is_leaf = best_pos >= end or improvement + EPSILON < 0.0
+        # add the node
+        node = node_count
+        node_count += 1
+        if parent >= 0:
+            if is_left:
+                left[parent] = node
+            else:
+                right[parent] = node
+        imp[node] = impurity
+        nsamp[node] = n_node
+        nstart[node] = start
+        npar[node] = parent
+        nside[node] = is_left == 1
+        nsplit[node] = best_pos
+        nmode[node] = node_mode
+        cexl[node] = False
+        cexr[node] = False
+        nanch[node] = False
+        for j in range(nlen[node]):
+            nanch[node] |= not ntie[node, j]
+        if rewritten:  # samples[start:end] now holds the children's orders
+            nE[node] = False
+            nPL[node] = True
+            nPR[node] = True
+            if mode != 0 and parent >= 0:
+                _invalidate(parent, is_left == 1, npar, nside, nE, nPL, nPR)
+        else:
+            nE[node] = entry_exact
+            nPL[node] = False
+            nPR[node] = False
+        val[node] = sum_total / w_node
+        if depth > max_depth:
+            max_depth = depth
+        if is_leaf:
+            left[node] = TREE_LEAF
+            right[node] = TREE_LEAF
+            feat[node] = TREE_UNDEFINED
+            thr[node] = TREE_UNDEFINED
+            mgl[node] = 0
+            continue
+        feat[node] = best_f
+        thr[node] = best_thr
+        mgl[node] = 1 if best_mgl else 0
+        # split every feature's sorted order stably into the two children
+        if replay_now:
+            for q in range(start, end):
+                goes_left[samples[q]] = 1 if q < best_pos else 0
+        else:
+            for q in range(start, end):
+                goes_left[S[best_f, q]] = 1 if q < best_pos else 0
+        # a lopsided split is predictable: branch; a balanced one is not: write both ways
+        lopsided = 8 * min(best_pos - start, end - best_pos) < end - start
+        # features constant here stay constant below and are never read again: not split; the
+        # best feature's order is split already (its first best_pos samples go left)
+        for k in range(n_total):
+            skip[constant_features[k]] = True
+        skip[best_f] = True
+        for f in range(F):
+            if skip[f]:
+                skip[f] = False
+                continue
+            a = start
+            b = 0
+            if lopsided:
+                for q in range(start, end):
+                    s_ = S[f, q]
+                    if goes_left[s_]:
+                        S[f, a] = s_
+                        a += 1
+                    else:
+                        tmp[b] = s_
+                        b += 1
+            else:
+                for q in range(start, end):
+                    s_ = S[f, q]
+                    g = np.int64(goes_left[s_])
+                    S[f, a] = s_
+                    tmp[b] = s_
+                    a += g
+                    b += 1 - g  # type: ignore[assignment]
+            for q in range(b):
+                S[f, a + q] = tmp[q]
+        # push right, then left (popped first)
+        st_i[top, 0], st_i[top, 1], st_i[top, 2] = best_pos, end, depth + 1
+        st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 0, n_total
+        st_i[top, 6] = best_f
+        st_i[top, 7] = 0 if replay_now else node_mode
+        st_f[top] = imp_right
+        st_e[top] = err_right
+        top += 1
+        st_i[top, 0], st_i[top, 1], st_i[top, 2] = start, best_pos, depth + 1
+        st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 1, n_total
+        st_i[top, 6] = best_f
+        st_i[top, 7] = 0 if replay_now else node_mode
+        st_f[top] = imp_left
+        st_e[top] = err_left
+        top += 1
+    return node_count, max_depth, n_uncertain, n_replayed, n_recovered
