@@ -25,6 +25,27 @@ from fml.models.cart._splitter import (
     _scan_order_free,
 )
 
+NODE_STATE = np.dtype(
+    [
+        ("start", np.int64),  # first position of the node's samples in samples[] / S
+        ("split", np.int64),  # its split position (start + samples going left)
+        ("parent", np.int64),  # parent node (-1: the root)
+        ("n_sorted", np.int64),  # features sklearn sorted there (the row of nseq / ntie)
+        ("imp_left", np.float64),  # children's impurities as sklearn computed them (_recover)
+        ("imp_right", np.float64),
+        ("mode", np.int8),  # 0 replayed, 1 order-free, 2 order-free with exact squared sums
+        ("side", np.bool_),  # the node is its parent's left child
+        ("entry", np.bool_),  # samples[start:end] holds the node's entry order
+        ("part_left", np.bool_),  # ... or its left child's region holds its partitioned order
+        ("part_right", np.bool_),  # ... and its right child's
+        ("anchored", np.bool_),  # one of its sorted features had no ties (entry order moot)
+        ("exact_left", np.bool_),  # imp_left is sklearn's (recovered)
+        ("exact_right", np.bool_),  # imp_right is sklearn's
+    ]
+)
+"""One node's state in the builder, as :func:`_recover` needs it to bring back sklearn's
+sample order: one record per node instead of parallel arrays."""
+
 
 @numba.njit(cache=True, nogil=True)
 def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr, imp,
@@ -65,25 +86,12 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
     skip = np.zeros(F, dtype=np.bool_)
     state = np.empty(1, dtype=np.uint32)
     state[0] = np.uint32(seed)
-    # per node, to recover sklearn's order where a test needs it (_recover): region, split
-    # position, parent and side, what samples[] holds there (nE, nPL, nPR), the features sorted
-    # there and their ties (nseq, ntie, nlen; nanch: one without ties), children's impurities
+    # per node, to recover sklearn's order where a test needs it (_recover): NODE_STATE, and
+    # the features sorted there with their ties (nseq, ntie; the first n_sorted of each row)
     cap = left.shape[0]
-    nstart = np.empty(cap, dtype=np.int64)
-    nsplit = np.empty(cap, dtype=np.int64)
-    npar = np.empty(cap, dtype=np.int64)
-    nside = np.empty(cap, dtype=np.bool_)
-    nmode = np.empty(cap, dtype=np.int8)
-    nE = np.empty(cap, dtype=np.bool_)
-    nPL = np.empty(cap, dtype=np.bool_)
-    nPR = np.empty(cap, dtype=np.bool_)
-    nanch = np.empty(cap, dtype=np.bool_)
+    ns = np.zeros(cap, dtype=NODE_STATE)  # per node: what _recover needs (see NODE_STATE)
     nseq = np.empty((cap, F), dtype=np.int16)
     ntie = np.empty((cap, F), dtype=np.bool_)
-    nlen = np.zeros(cap, dtype=np.int64)
-    cimp = np.empty((cap, 2), dtype=np.float64)
-    cexl = np.empty(cap, dtype=np.bool_)
-    cexr = np.empty(cap, dtype=np.bool_)
     path = np.empty(n + 1, dtype=np.int64)
     stamp = np.zeros(n + 1, dtype=np.int64)  # _recover's marks: stamp[0] the last token used
     RS = np.empty((F, n), dtype=np.int32)  # _recover's sorted orders (allocated untouched)
@@ -123,9 +131,11 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
         n_node = end - start
         # this node's mode: 0 replayed, 1 order-free (squared sums may round), 2 exact throughout
         # samples[start:end] holds sklearn's order: the root's, or the parent's partition done
-        entry_exact = parent < 0 or (nPL[parent] if is_left else nPR[parent])
-        if parent >= 0 and (cexl[parent] if is_left else cexr[parent]):  # recovered (_recover)
-            impurity = cimp[parent, 0 if is_left else 1]
+        entry_exact = parent < 0 or (ns[parent].part_left if is_left else ns[parent].part_right)
+        if parent >= 0 and (
+            ns[parent].exact_left if is_left else ns[parent].exact_right
+        ):  # recovered (_recover)
+            impurity = ns[parent].imp_left if is_left else ns[parent].imp_right
             imp_err = 0.0
         if mode == 0:
             node_mode = 0
@@ -292,7 +302,7 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                         best_f = f
                         best_thr = np.float64(vals[p_prev]) / 2.0 + np.float64(vals[p]) / 2.0
                         best_mgl = (p - start) > (end - p)
-            nlen[node_count] = n_rec
+            ns[node_count].n_sorted = n_rec
             if node_mode == 1:
                 # what sklearn's sorts left here: a unique order (the last feature without
                 # ties), then the tied features sorted since (replayed where needed)
@@ -360,11 +370,10 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                             n_uncertain += 1
                         else:
                             # recover sklearn's order here (and its impurity), then replay
-                            _recover(XT, y, S, samples, fv, parent, not is_left, path, nstart,
-                                     nsamp, nsplit, npar, nside, nE, nPL, nPR, nanch, nmode,
-                                     nseq, ntie, nlen, feat, thr, cimp, cexl, cexr, root_sorted,
-                                     stamp, RS, ties)  # fmt: skip
-                            impurity = cimp[parent, 0 if is_left else 1]
+                            _recover(XT, y, S, samples, fv, parent, not is_left, path, ns,
+                                     nsamp, nseq, ntie, feat, thr, root_sorted, stamp, RS,
+                                     ties)  # fmt: skip
+                            impurity = ns[parent].imp_left if is_left else ns[parent].imp_right
                             sq_total = 0.0  # criterion.init's, in sklearn's order
                             for q in range(start, end):
                                 yi = y[samples[q]]
@@ -413,26 +422,26 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                 right[parent] = node
         imp[node] = impurity
         nsamp[node] = n_node
-        nstart[node] = start
-        npar[node] = parent
-        nside[node] = is_left == 1
-        nsplit[node] = best_pos
-        nmode[node] = node_mode
-        cexl[node] = False
-        cexr[node] = False
-        nanch[node] = False
-        for j in range(nlen[node]):
-            nanch[node] |= not ntie[node, j]
+        ns[node].start = start
+        ns[node].parent = parent
+        ns[node].side = is_left == 1
+        ns[node].split = best_pos
+        ns[node].mode = node_mode
+        ns[node].exact_left = False
+        ns[node].exact_right = False
+        ns[node].anchored = False
+        for j in range(ns[node].n_sorted):
+            ns[node].anchored |= not ntie[node, j]
         if rewritten:  # samples[start:end] now holds the children's orders
-            nE[node] = False
-            nPL[node] = True
-            nPR[node] = True
+            ns[node].entry = False
+            ns[node].part_left = True
+            ns[node].part_right = True
             if mode != 0 and parent >= 0:
-                _invalidate(parent, is_left == 1, npar, nside, nE, nPL, nPR)
+                _invalidate(parent, is_left == 1, ns)
         else:
-            nE[node] = entry_exact
-            nPL[node] = False
-            nPR[node] = False
+            ns[node].entry = entry_exact
+            ns[node].part_left = False
+            ns[node].part_right = False
         val[node] = sum_total / w_node
         if depth > max_depth:
             max_depth = depth

@@ -9,31 +9,33 @@ from fml.models.cart._sorting import _sort, _sort_ties
 
 
 @numba.njit(cache=True, nogil=True)
-def _invalidate(x, side, npar, nside, nE, nPL, nPR):
+def _invalidate(x, side, ns):
     """The samples[] region below node ``x``'s child on ``side`` (1 left) was rewritten: no
     ancestor's claim on that branch holds any more."""
     while x >= 0:
         if side:
-            nPL[x] = False
+            ns[x].part_left = False
         else:
-            nPR[x] = False
-        nE[x] = False
-        side = nside[x]
-        x = npar[x]
+            ns[x].part_right = False
+        ns[x].entry = False
+        side = ns[x].side
+        x = ns[x].parent
 
 
 @numba.njit(cache=True, nogil=True)
-def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, npar, nside, nE,
-             nPL, nPR, nanch, nmode, nseq, ntie, nlen, feat, thr, cimp, cexl, cexr, root_sorted,
-             stamp, RS, ties):  # fmt: skip
+def _recover(XT, y, S, samples, fv, x, need_entry, path, ns, nsamp, nseq, ntie, feat, thr,
+             root_sorted, stamp, RS, ties):  # fmt: skip
     """Bring sklearn's sample order for the children of node ``x`` into ``samples``, and their
-    impurities as sklearn computed them into ``cimp[x]`` (``cexl``/``cexr``: where exact).
+    impurities as sklearn computed them into ``ns[x].imp_left`` / ``imp_right``
+    (``exact_left`` / ``exact_right``: where exact; ``ns`` holds each node's
+    :data:`~fml.models.cart._builder.NODE_STATE`).
 
-    What ``samples[start:end]`` of a node holds: its own entry order (``nE``, or its parent's
-    ``nPL``/``nPR`` for its side), or its children's, after its partition (``nPL``/``nPR``).
+    What ``samples[start:end]`` of a node holds: its own entry order (``entry``, or its parent's
+    ``part_left``/``part_right`` for its side), or its children's, after its partition
+    (``part_left``/``part_right``).
     The children's order comes from replaying the node's sorts (``nseq``: the features sklearn
     sorted there, in its order) and partition. A node whose sorts include a feature without
-    ties (``nanch``) needs no entry order: from that feature on, whose sorted order is unique,
+    ties (``anchored``) needs no entry order: from that feature on, whose sorted order is unique,
     the starting order does not matter. Otherwise its entry order is recovered first, from its
     parent (up to the root, whose entry order is 0..n-1). ``need_entry``: ``x``'s own entry order
     is needed too (for the squared sum behind its right child's impurity).
@@ -46,11 +48,11 @@ def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, 
     while True:
         path[k] = x
         k += 1
-        p = npar[x]
-        if nE[x] or (p >= 0 and (nPL[p] if nside[x] else nPR[p])):
+        p = ns[x].parent
+        if ns[x].entry or (p >= 0 and (ns[p].part_left if ns[x].side else ns[p].part_right)):
             have_entry = True
             break
-        if nanch[x] and not (k == 1 and need_entry):
+        if ns[x].anchored and not (k == 1 and need_entry):
             break
         if p < 0:  # the root, its order lost: 0..n-1 (every claim inside is replayed below)
             for q in range(n):
@@ -59,7 +61,7 @@ def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, 
             break
         x = p
     top = path[k - 1]
-    s0 = nstart[top]
+    s0 = ns[top].start
     e0 = s0 + nsamp[top]
     if not have_entry:  # its samples, in some order (feature feat[top] was split all the way)
         for q in range(s0, e0):
@@ -81,10 +83,10 @@ def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, 
                         break
     for step in range(k - 1, -1, -1):
         x = path[step]
-        s0 = nstart[x]
+        s0 = ns[x].start
         e0 = s0 + nsamp[x]
         m = e0 - s0
-        pos = nsplit[x]
+        pos = ns[x].split
         entry = have_entry or step < k - 1  # below the top, the parent's partition was replayed
         sum_total = 0.0
         sq_total = 0.0
@@ -93,11 +95,11 @@ def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, 
             sum_total += 1.0 * yi
             sq_total += (1.0 * yi) * yi
         j0 = 0
-        if nanch[x]:
-            for j in range(nlen[x]):
+        if ns[x].anchored:
+            for j in range(ns[x].n_sorted):
                 if not ntie[x, j]:
                     j0 = j
-        for j in range(j0, nlen[x]):
+        for j in range(j0, ns[x].n_sorted):
             g = nseq[x, j]
             xg = XT[g]
             if not presorted:
@@ -125,15 +127,17 @@ def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, 
         w_right = float(e0 - pos)
         sum_right = sum_total - sum_left
         sq_right = sq_total - sq_left
-        cimp[x, 0] = sq_left / w_left - (sum_left / w_left) ** 2
-        cimp[x, 1] = sq_right / w_right - (sum_right / w_right) ** 2
-        cexl[x] = nmode[x] != 0  # (sums exact, so no summation order or direction matters)
-        cexr[x] = cexl[x] and entry
-        nPL[x] = True
-        nPR[x] = True
-        nE[x] = False
+        ns[x].imp_left = sq_left / w_left - (sum_left / w_left) ** 2
+        ns[x].imp_right = sq_right / w_right - (sum_right / w_right) ** 2
+        ns[x].exact_left = (
+            ns[x].mode != 0
+        )  # (sums exact, so no summation order or direction matters)
+        ns[x].exact_right = ns[x].exact_left and entry
+        ns[x].part_left = True
+        ns[x].part_right = True
+        ns[x].entry = False
         if presorted and step > 0:  # keep the next node's part of each sorted order, stably
-            c0 = nstart[path[step - 1]]
+            c0 = ns[path[step - 1]].start
             c1 = c0 + nsamp[path[step - 1]]
             stamp[0] += 1
             token = stamp[0]
@@ -154,4 +158,4 @@ def _recover(XT, y, S, samples, fv, x, need_entry, path, nstart, nsamp, nsplit, 
                         if stamp[1 + s_] == token:
                             RS[g, w] = s_
                             w -= 1
-    _invalidate(npar[top], nside[top], npar, nside, nE, nPL, nPR)
+    _invalidate(ns[top].parent, ns[top].side, ns)
