@@ -1,10 +1,16 @@
-"""Baseline overheads: the lean DQN (multi-tensor soft target update over cached parameter lists)
-against SB3's own ``_on_step``, side by side in one run, with the same episodes checked.
+"""Baseline overheads, each against the code it replaced, side by side in one run, with the same
+episodes checked:
+
+- the lean DQN (multi-tensor soft target update over cached parameter lists) against SB3's own
+  ``_on_step``;
+- Adam on torch's multi-tensor ("foreach") path (``fml.agents.torch_utils.multi_tensor``, every
+  baseline) against torch's CPU default, the per-tensor Python loop: on NAF (Pendulum-v1),
+  Sarsa (CartPole-v1) and DQN (CartPole-v1).
 
     python benchmarks/baseline_speed.py [--steps 3000] [--repeats 3]
 
 Prints the machine, seconds per run of each variant (median of repeats, interleaved) and the
-ratio; last line ``dqn_lean_speedup=<ratio>``.
+ratios; last lines ``dqn_lean_speedup=<ratio>`` and ``multi_tensor_speedup=<smallest ratio>``.
 """
 
 from __future__ import annotations
@@ -18,14 +24,17 @@ import numpy as np
 import pandas as pd
 
 import fml  # noqa: F401  (the CPU pin first)
+from fml.agents import torch_utils
 from fml.agents.dqn import OriginalDQN
 from fml.experiment.train import prepare, run
 
 
-def one(lean: bool, steps: int) -> tuple[float, pd.DataFrame]:
+def one(lean: bool, steps: int, agent: str = "dqn", task: str = "CartPole-v1",
+        multi: bool = True) -> tuple[float, pd.DataFrame]:  # fmt: skip
     OriginalDQN.lean = lean
+    torch_utils.MULTI_TENSOR = multi
     t0 = time.perf_counter()
-    episodes = run(prepare("dqn", "CartPole-v1", steps, 0)).episodes
+    episodes = run(prepare(agent, task, steps, 0)).episodes
     return time.perf_counter() - t0, episodes
 
 
@@ -47,7 +56,22 @@ def main() -> None:
     sb3, lean = float(np.median(times[False])), float(np.median(times[True]))
     print(f"dqn CartPole {args.steps} steps: SB3 _on_step {sb3:.2f}s, lean {lean:.2f}s "
           "(same episodes)")  # fmt: skip
+    ratios = []
+    for agent, task in (("naf", "Pendulum-v1"), ("sarsa", "CartPole-v1"), ("dqn", "CartPole-v1")):
+        t: dict[bool, list[float]] = {True: [], False: []}
+        eps = {}
+        for _ in range(args.repeats):
+            for multi in (False, True):
+                secs, eps[multi] = one(True, args.steps, agent, task, multi)
+                t[multi].append(secs)
+        pd.testing.assert_frame_equal(eps[True], eps[False])
+        single, foreach = float(np.median(t[False])), float(np.median(t[True]))
+        ratios.append(single / foreach)
+        print(f"{agent} {task} {args.steps} steps: Adam per-tensor {single:.2f}s, multi-tensor "
+              f"{foreach:.2f}s, ratio {single / foreach:.2f} (same episodes)")  # fmt: skip
+    torch_utils.MULTI_TENSOR = True
     print(f"dqn_lean_speedup={sb3 / lean:.2f}")
+    print(f"multi_tensor_speedup={min(ratios):.2f}")
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from fml.agents.base import StepAgent
-from fml.agents.torch_utils import mlp, setup_torch
+from fml.agents.torch_utils import mlp, multi_tensor, setup_torch
 from fml.settings import implementation
 
 
@@ -84,6 +84,7 @@ class NAFAgent(StepAgent):
         )
         self.params = params
         self.opt = torch.optim.Adam(params, lr=c.learning_rate)
+        multi_tensor(self.opt)
         self.tril = torch.tril_indices(A, A)
         self.diag = self.tril[0] == self.tril[1]
         n = c.buffer_size

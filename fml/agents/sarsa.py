@@ -14,7 +14,7 @@ import gymnasium as gym
 import numpy as np
 
 from fml.agents.base import StepAgent
-from fml.agents.torch_utils import boltzmann, mlp, setup_torch
+from fml.agents.torch_utils import boltzmann, mlp, multi_tensor, setup_torch
 from fml.settings import implementation
 
 
@@ -54,6 +54,7 @@ class SarsaAgent(StepAgent):
         self.torch = torch
         self.q = mlp(self.obs_dim, c.net_arch, self.spec.n)
         self.opt = torch.optim.Adam(self.q.parameters(), lr=c.learning_rate)
+        multi_tensor(self.opt)
         self._pending: tuple | None = None  # (s, a, r) waiting for a'
 
     def _q(self, obs: np.ndarray) -> np.ndarray:

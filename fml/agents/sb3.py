@@ -70,6 +70,17 @@ class _SB3Agent:
         self._acting_rng = np.random.default_rng(0)
         self._before_noise: Any = None
         self._watch_noise()
+        self._multi_tensor()
+
+    def _multi_tensor(self) -> None:
+        """Every optimizer of the model on torch's multi-tensor path (same numbers, less
+        Python: :func:`fml.agents.torch_utils.multi_tensor`)."""
+        from fml.agents.torch_utils import multi_tensor, optimizers_of
+
+        m = self.model
+        policy = getattr(m, "policy", None)
+        multi_tensor(*optimizers_of(m, policy, getattr(policy, "actor", None),
+                                    getattr(policy, "critic", None)))  # fmt: skip
 
     def _watch_noise(self) -> None:
         """Keep the torch generator's state before each gSDE noise draw (see the class doc)."""
@@ -126,6 +137,7 @@ class _SB3Agent:
         self._acting_rng = state["acting_rng"]
         self._before_noise = state["before_noise"]
         self._watch_noise()
+        self._multi_tensor()
         return self
 
     def rewind_noise(self) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -54,6 +55,43 @@ def setup_torch(rng: np.random.Generator, threads: int) -> int:
         torch.set_num_threads(threads)
     torch.use_deterministic_algorithms(True, warn_only=True)
     return seed
+
+
+MULTI_TENSOR = True
+"""Whether :func:`multi_tensor` switches optimizers to the foreach path."""
+
+
+def multi_tensor(*optimizers: Any) -> None:
+    """Make each torch optimizer given (Adam here) take its multi-tensor ("foreach") path.
+
+    On CPU torch's foreach ops loop over the tensors in C++ and call the same kernels, with the
+    same scalars (step size, bias corrections), as the per-tensor Python loop that is the CPU
+    default: the parameters come out the same bit for bit (golden-episode tests), with much less
+    Python per step (about 1.2x per NAF or Sarsa run: ``benchmarks/baseline_speed.py``). An
+    implementation choice, not part of a run's identity. ``None`` entries are skipped; with
+    :data:`MULTI_TENSOR` False (the benchmark's reference) nothing changes."""
+    if not MULTI_TENSOR:
+        return
+    for opt in optimizers:
+        if opt is None:
+            continue
+        for group in opt.param_groups:
+            group["foreach"] = True
+
+
+def optimizers_of(*owners: Any) -> list:
+    """The torch optimizers held as attributes of ``owners`` (e.g. an SB3 model, its policy,
+    actor and critic), each once."""
+    import torch
+
+    found: list = []
+    for owner in owners:
+        if owner is None:
+            continue
+        for value in vars(owner).values():
+            if isinstance(value, torch.optim.Optimizer) and all(value is not f for f in found):
+                found.append(value)
+    return found
 
 
 def mlp(n_in: int, hidden: Sequence[int], n_out: int):

@@ -34,6 +34,10 @@ from fml.models.cart._sorted_inputs import SortedInputs
 from fml.models.cart._sorting import _sort, _sort_ties
 from fml.models.cart._splitter import _scan_blocks, _scan_order_free
 
+# pickles (checkpoints) name the public module, whichever file the classes live in
+GrownTree.__module__ = __name__
+SortedInputs.__module__ = __name__
+
 __all__ = [
     "EPSILON",
     "FEATURE_THRESHOLD",
