@@ -4,7 +4,7 @@
 # Finished runs land in THIS checkout's results/paper/ (tracked in git): commit them from here.
 #
 #   bash tools/paper_sweep.sh [TAG] [SWEEP_FILE] [CORES] [DEADLINE] [SWEEP OPTIONS...]
-#   e.g. bash tools/paper_sweep.sh paper-v3 params/sweeps/paper.yaml 1 18:20 --partial
+#   e.g. bash tools/paper_sweep.sh paper-v7 params/sweeps/paper.yaml 1 18:20 --partial
 #        bash tools/paper_sweep.sh paper-v4 params/sweeps/paper.yaml 0 18:20 --partial --agents dfm
 #
 # TAG: the commit the runs are made from (default: the newest tag paper-v*). CORES: a taskset
@@ -22,7 +22,7 @@ deadline=${4:-}
 shift $(( $# < 4 ? $# : 4 ))
 if [ -z "$tag" ] || ! git -C "$top" rev-parse -q --verify "$tag^{commit}" >/dev/null; then
   # a clone without the tag: recreate it from the commit the stored runs were made from
-  tag=${tag:-paper-v6}
+  tag=${tag:-paper-v7}
   sha=$(awk -v t="$tag" '$1 == t {print $2}' "$top/params/sweeps/paper.commit")
   [ -n "$sha" ] || { echo "no commit for tag $tag in params/sweeps/paper.commit" >&2; exit 2; }
   git -C "$top" tag "$tag" "$sha"
