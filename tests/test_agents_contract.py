@@ -146,3 +146,31 @@ def test_predict_calls_leave_training_untouched(agent, task):
         agent, task, steps=300, callback=_interleaving_callback(agent, probe)
     ).episodes
     pd.testing.assert_frame_equal(plain, probed)
+
+
+@pytest.mark.parametrize("agent, task", CASES)
+def test_every_torch_optimizer_takes_the_multi_tensor_path(agent, task):
+    """Adam's multi-tensor path gives the same numbers with less Python per step
+    (``torch_utils.multi_tensor``): every torch optimizer an agent holds is on it, also after
+    a checkpoint restore."""
+    import torch
+
+    from fml.agents import make_agent
+    from fml.agents.torch_utils import optimizers_of
+
+    a = make_agent(agent, make_env(task, seed=0), 0)
+    model = getattr(a, "model", None)
+    policy = getattr(model, "policy", None)
+    owners = [a, model, policy, getattr(policy, "actor", None), getattr(policy, "critic", None)]
+    found = optimizers_of(*owners)
+    if agent in ("dqn", "ppo", "sac", "naf", "sarsa"):
+        assert found, f"{agent} holds no torch optimizer where one was expected"
+    for opt in found:
+        assert isinstance(opt, torch.optim.Optimizer)
+        assert all(g["foreach"] is True for g in opt.param_groups), agent
+    if model is not None:  # SB3: a restored checkpoint's optimizers are switched again
+        for opt in found:
+            for g in opt.param_groups:
+                g["foreach"] = None
+        a.restore_checkpoint(a.checkpoint_state())
+        assert all(g["foreach"] is True for o in optimizers_of(*owners) for g in o.param_groups)
