@@ -66,8 +66,8 @@ def multi_tensor(*optimizers: Any) -> None:
 
     On CPU torch's foreach ops loop over the tensors in C++ and call the same kernels, with the
     same scalars (step size, bias corrections), as the per-tensor Python loop that is the CPU
-    default: the parameters come out the same bit for bit (golden-episode tests), with much less
-    Python per step (about 1.2x per NAF or Sarsa run: ``benchmarks/baseline_speed.py``). An
+    default: the parameters come out the same bit for bit (golden-episode tests), with less
+    Python per step (1.0-1.2x per NAF, Sarsa or DQN run: ``benchmarks/baseline_speed.py``). An
     implementation choice, not part of a run's identity. ``None`` entries are skipped; with
     :data:`MULTI_TENSOR` False (the benchmark's reference) nothing changes."""
     if not MULTI_TENSOR:
