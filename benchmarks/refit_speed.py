@@ -16,7 +16,13 @@ the last one and one per episode end: 1,078 refits in the seed-0 run; cost taken
 up to 100k).
 ``--real-steps N`` adds the rows of an N-step DFM CartPole run (refit=growing, seed 0): real
 trees cost more than random-play ones (see docs/dfm-agent.md).
-Last line: ``refit_speedup_100k=<sklearn sequential / strict 1 thread, 5 targets, 100k rows>``.
+
+Incremental refits: at each size, all targets are grown on ``n`` rows, then refitted after 100
+new rows in full and from the previous trees (``grow_tree(previous=...)``), interleaved, median
+of 3 rounds, the trees checked equal; ``--checkpoint PATH`` adds the rows of a run's checkpoint
+(e.g. a paper-sweep DFM run's, ``results/paper/.checkpoints/*``: real-run rows).
+Last lines: ``incremental_vs_full_100k=<full / incremental, CartPole random play, 100k rows>``,
+``refit_speedup_100k=<sklearn sequential / strict 1 thread, 5 targets, 100k rows>``.
 """
 
 from __future__ import annotations
@@ -63,6 +69,49 @@ def dfm_run(task: str, steps: int) -> tuple[np.ndarray, np.ndarray]:
               keep_agent=True)  # fmt: skip
     model = res.agent.model
     return model.X.copy(), model.Y.copy()
+
+
+def checkpoint_rows(path: str) -> tuple[str, np.ndarray, np.ndarray]:
+    """The task and the model rows of a DFM run's checkpoint."""
+    from pathlib import Path
+
+    from fml.experiment import checkpoint as ck
+
+    found = ck.latest(Path(path)) if Path(path).is_dir() else (Path(path), *ck.read(Path(path)))
+    if found is None:
+        raise SystemExit(f"no checkpoint in {path}")
+    _, header, payload = found
+    task = header["run_id"].split("__")[0]  # (run ids start with the task)
+    state = ck.loads(payload, make_env(task))
+    agents = [v for v in (state.values() if isinstance(state, dict) else [state])
+              if hasattr(v, "model")]  # fmt: skip
+    model = agents[0].model
+    return task, model.X.copy(), model.Y.copy()
+
+
+def incremental_refit(X, Y, n, rounds=3):
+    """Seconds of a refit of every target after 100 new rows (``n`` to ``n + 100``): in full and
+    from the previous trees (median of interleaved rounds), the share of nodes reused."""
+    old_inputs = SortedInputs()
+    old_inputs.update(X[:n])
+    old = [grow_tree(old_inputs, Y[:n, j], j, reusable=True) for j in range(Y.shape[1])]
+    inputs = SortedInputs()
+    inputs.update(X[: n + 100])
+    full_t, inc_t = [], []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        full = [grow_tree(inputs, Y[: n + 100, j], j) for j in range(Y.shape[1])]
+        t1 = time.perf_counter()
+        inc = [grow_tree(inputs, Y[: n + 100, j], j, previous=old[j], reusable=True)
+               for j in range(Y.shape[1])]  # fmt: skip
+        t2 = time.perf_counter()
+        full_t.append(t1 - t0)
+        inc_t.append(t2 - t1)
+    for a, b in zip(full, inc, strict=True):
+        for k in ("left", "feature", "threshold", "n_node_samples", "value"):
+            assert np.array_equal(getattr(a, k), getattr(b, k)), "incremental != full"
+    reused = sum(t.reused for t in inc) / sum(t.node_count for t in inc)
+    return float(np.median(full_t)), float(np.median(inc_t)), reused
 
 
 def sklearn_fit(X, Y, threads):
@@ -117,6 +166,10 @@ def main(argv=None) -> int:
     p.add_argument("--tasks", nargs="*", default=["CartPole-v1", "LunarLander-v3"])
     p.add_argument("--real-steps", type=int, default=0,
                    help="also time the data of a DFM CartPole run of this many steps (its rows)")  # fmt: skip
+    p.add_argument("--incremental-only", action="store_true",
+                   help="only the incremental-refit section (no builder comparison)")  # fmt: skip
+    p.add_argument("--checkpoint", action="append", default=[],
+                   help="also time incremental refits on the rows of this run checkpoint")  # fmt: skip
     args = p.parse_args(argv)
     from fml.experiment.provenance import machine_report
 
@@ -129,7 +182,9 @@ def main(argv=None) -> int:
     per_size = {}
     datasets = [(task, lambda t=task: random_play(t, max(args.sizes)), args.sizes)
                 for task in args.tasks]  # fmt: skip
-    if args.real_steps:
+    if args.incremental_only:
+        datasets = []
+    elif args.real_steps:
         datasets.append(("CartPole DFM run", lambda: dfm_run("CartPole-v1", args.real_steps),
                          [args.real_steps]))  # fmt: skip
     for task, make_data, sizes in datasets:
@@ -160,6 +215,24 @@ def main(argv=None) -> int:
             cells = "".join(f"{times[b[0]]:>10.2f}" for b in BUILDERS)
             print(f"{task:<16}{k:>8}{n:>8}{cells}{speed:>8.2f}x{strict:>5}/{k:<2}{free:>4}/{k:<2}"
                   f"{replay:>4}/{k:<2}{pred:>10.4f}", flush=True)  # fmt: skip
+    print("\nincremental refits: 100 new rows, all targets, one thread (s; trees checked equal)")
+    print(f"{'rows of':<26}{'targets':>8}{'rows':>8}{'full':>8}{'incr.':>8}{'ratio':>7}"
+          f"{'reused':>8}")  # fmt: skip
+    inc_ratio = {}
+    inc_sets = [(f"{task} random play", lambda t=task: random_play(t, max(args.sizes) + 100),
+                 args.sizes) for task in args.tasks]  # fmt: skip
+    for path in args.checkpoint:
+        task, Xc, Yc = checkpoint_rows(path)
+        sizes = [s_ for s_ in args.sizes if s_ + 100 <= Xc.shape[0]] or [Xc.shape[0] - 100]
+        inc_sets.append((f"{task} run", lambda a=(Xc, Yc): a, sizes))
+    for label, make_data, sizes in inc_sets:
+        X_all, Y_all = make_data()
+        for n in sizes:
+            full_s, inc_s, reused = incremental_refit(X_all, Y_all, n)
+            if label == "CartPole-v1 random play":
+                inc_ratio[n] = full_s / inc_s
+            print(f"{label:<26}{Y_all.shape[1]:>8}{n:>8}{full_s:>8.2f}{inc_s:>8.2f}"
+                  f"{full_s / inc_s:>7.2f}{reused:>8.2f}", flush=True)  # fmt: skip
     if 100_000 in per_size:
         t = per_size[100_000]["strict 1"]
         print(f"default builder at 100k rows, one thread: {t:.2f} s a refit of 5 trees "
@@ -172,6 +245,9 @@ def main(argv=None) -> int:
             print(
                 f"estimated refit time of a faithful 100k-step CartPole run, {name}: {est:.0f} min"
             )
+    if 100_000 in inc_ratio:
+        print(f"incremental_vs_full_100k={inc_ratio[100_000]:.2f}")
+    if 100_000 in per_size:
         print(
             f"refit_speedup_100k={per_size[100_000]['sk seq'] / per_size[100_000]['strict 1']:.2f}"
         )

@@ -277,5 +277,5 @@ def test_block_pruned_scan_equals_the_full_scan():
         for best in (-np.inf, full[0] * (1 - 1e-9), full[0], full[0] * 0.5):  # bests so far
             a = _scan_order_free(x, y, iv, 0, n, st, float(n), best, inv)
             b = _scan_blocks(x, y, iv, 0, n, st, float(n), best, inv, True)
-            assert a[:2] == b[:2], (trial, best)
+            assert a[:2] == b[:2] and a[3] == b[3], (trial, best)
             assert b[2] or not a[2]  # a skipped block may only make the tie flag "tied"

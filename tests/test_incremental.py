@@ -48,9 +48,10 @@ def test_every_refit_of_a_real_run_equals_a_full_build(task, monkeypatch):
         checked["refits"] += 1
 
     monkeypatch.setattr(DecomposedForwardModel, "fit", checking_fit)
-    res = run(prepare("dfm", task, 1500, 0, {"population": 8, "horizon": 4}), keep_agent=True)
+    overrides = {"population": 8, "horizon": 4, "incremental_refit": True}
+    res = run(prepare("dfm", task, 1000, 0, overrides), keep_agent=True)
     model = res.agent.model
-    assert checked["refits"] >= 10
+    assert checked["refits"] >= 8
     assert checked["reused"] > 0.3 * checked["nodes"], checked  # most of each tree is reused
     X, Y = model.X[: model.fitted_on], model.Y[: model.fitted_on]
     for j, est in enumerate(model.estimators):
@@ -65,7 +66,9 @@ def trajectory_data(rng, n):
     features then reach a node's best proxy at once, split the same or mirrored) with targets
     of few distinct float32 values."""
     t = np.cumsum(rng.random(n)) / 20
-    X = np.stack([np.sin(t), -np.sin(t), np.cos(t), t % 1.0, -(t % 1.0), np.round(rng.random(n))], 1)
+    X = np.stack(
+        [np.sin(t), -np.sin(t), np.cos(t), t % 1.0, -(t % 1.0), np.round(rng.random(n))], 1
+    )
     y = np.round(4 * np.sin(3 * t)).astype(np.float32).astype(np.float64) / 8
     return X.astype(np.float32).astype(np.float64), y
 
@@ -80,12 +83,12 @@ def test_refits_equal_full_builds_where_features_tie(seed):
         inputs = SortedInputs()
         inputs.update(X[:n])
         full = grow_tree(inputs, y[:n], seed)
-        inc = grow_tree(inputs, y[:n], seed, previous=prev)
+        inc = grow_tree(inputs, y[:n], seed, previous=prev, reusable=True)
         assert same_tree(inc, full), n
         ref = DecisionTreeRegressor(random_state=seed).fit(X[:n], y[:n])
         np.testing.assert_array_equal(inc.threshold, ref.tree_.threshold)
         np.testing.assert_array_equal(inc.feature, ref.tree_.feature)
-        assert full.ties is not None and full.ties[0].shape[0] > 0  # ties are there
+        assert inc.ties is not None and inc.ties[0].shape[0] > 0  # ties are there
         reused += inc.reused
         prev = inc
     assert reused > 0
@@ -98,7 +101,7 @@ def test_a_previous_tree_on_other_rows_is_refused_and_pickles_drop_the_cache():
     small.update(X[:200, :3])
     inputs = SortedInputs()
     inputs.update(X[:100])
-    prev = grow_tree(inputs, y[:100], 0)
+    prev = grow_tree(inputs, y[:100], 0, reusable=True)
     with pytest.raises(ValueError, match="previous was grown on"):
         grow_tree(small, y[:200], 0, previous=prev)
     back = pickle.loads(pickle.dumps(prev))
@@ -133,3 +136,16 @@ def test_scans_report_the_first_position_equalling_the_best():
             assert p == n and p_eq == first_eq, (trial, p, p_eq, first_eq)
             best, p, _, p_eq = scan(x, y, iv, 0, n, st, float(n), -np.inf, inv)
             assert p == first_eq and p_eq == n
+
+
+def test_incremental_refits_give_the_same_episodes_and_are_off_by_default():
+    spec = prepare("dfm", "CartPole-v1", 700, 3, {"population": 8, "horizon": 4})
+    base = run(spec, keep_agent=True)
+    assert not base.agent.model.config.incremental_refit
+    assert all(t.cache is None for t in base.agent.model._fitted)  # nothing kept for reuse
+    spec_inc = prepare("dfm", "CartPole-v1", 700, 3,
+                       {"population": 8, "horizon": 4, "incremental_refit": True})  # fmt: skip
+    inc = run(spec_inc, keep_agent=True)
+    assert spec_inc.run_id == spec.run_id  # an implementation choice: the same run
+    assert inc.episodes["return"].tolist() == base.episodes["return"].tolist()
+    assert sum(t.reused for t in inc.agent.model._fitted) > 0

@@ -61,6 +61,12 @@ class ModelConfig:
     ``replay``: every node field too (impurity included), slower — the builder's modes of the
     same names (``cart.build_tree``'s ``order``). Other regressors use their own ``fit``. An
     implementation choice: it changes no result and is not part of a run's identity."""
+    incremental_refit: bool = implementation(False)
+    """Grow each refit's trees from the previous ones where the new rows leave a node's samples
+    unchanged (``cart.grow_tree``'s ``previous``): the same trees, bit for bit; 0.95-1.2x the
+    speed of a full refit as measured, so off by default (``docs/tree-builder.md``, "Incremental
+    refits"). Only with ``tree_builder="strict"``. An implementation choice: it changes no
+    result and is not part of a run's identity."""
     compiled: bool = implementation(True)
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
     rollout_threads: int = implementation(1)
@@ -229,6 +235,17 @@ class DecomposedForwardModel:
                 self._sorted = SortedInputs()
             self._sorted.update(X)  # merges the rows added since the last fit
         sorted_inputs = self._sorted
+        # the previous trees, where this refit only adds rows to theirs (rows never change)
+        previous: list[Any] = [None] * self.n_targets
+        if (
+            exact
+            and self.config.incremental_refit
+            and sorted_inputs is not None
+            and sorted_inputs.kept > 0
+            and len(self._fitted) == self.n_targets
+        ):
+            previous = [f if isinstance(f, GrownTree) and f.n_node_samples[0] <= sorted_inputs.kept
+                        else None for f in self._fitted]  # fmt: skip
 
         def fit_one(j: int):
             y = Y[:, j]
@@ -236,7 +253,9 @@ class DecomposedForwardModel:
                 return self._make(j).fit(X, y.astype(bool))
             if exact:
                 assert sorted_inputs is not None
-                return grow_tree(sorted_inputs, y, int(self._seeds[j]), order=self._order)
+                return grow_tree(sorted_inputs, y, int(self._seeds[j]), order=self._order,
+                                 previous=previous[j],
+                                 reusable=self.config.incremental_refit)  # fmt: skip
             return self._make(j).fit(X, y)
 
         threads = self.config.fit_threads or min(os.cpu_count() or 1, self.n_targets)

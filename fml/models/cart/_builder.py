@@ -14,7 +14,8 @@ from fml.models.cart._criterion import (
     _tied_upper_bound,
     _update,
 )
-from fml.models.cart._partition import _partition_final
+from fml.models.cart._incremental import DREW, MODE2, OK, _copy_split, _copy_ties, _lookup, _set_key
+from fml.models.cart._partition import _partition_final, _split_sorted
 from fml.models.cart._recovery import _invalidate, _recover
 from fml.models.cart._sorting import _replay
 from fml.models.cart._splitter import (
@@ -47,11 +48,41 @@ NODE_STATE = np.dtype(
 sample order: one record per node instead of parallel arrays."""
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _add_node(node, parent, is_left, impurity, n_node, start, left, right, imp, nsamp, ns):
+    """Add node ``node`` under ``parent`` (on the left if ``is_left``): its link, impurity,
+    sample count and place in the builder's records; returns it."""
+    if parent >= 0:
+        if is_left:
+            left[parent] = node
+        else:
+            right[parent] = node
+    imp[node] = impurity
+    nsamp[node] = n_node
+    ns[node].start = start
+    ns[node].parent = parent
+    ns[node].side = is_left == 1
+    return node
+
+
 @numba.njit(cache=True, nogil=True)
 def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr, imp,
-           nsamp, val, mgl):  # fmt: skip
-    """Grow one tree; fills the node arrays, returns (node_count, max_depth, n_uncertain,
-    n_replayed, n_recovered): ``n_replayed`` nodes replayed sklearn's sample order.
+           nsamp, val, mgl, cache, ties_f, ties_t, ties_same, old_i, old_f, o_cache, o_ties_f,
+           o_ties_t, o_ties_same, o_keys, o_ids, n_old, keep):  # fmt: skip
+    """Grow one tree; fills the node arrays and ``cache`` (:data:`CACHE`, what a later refit
+    needs to reuse the node), returns (node_count, max_depth, n_uncertain, n_replayed,
+    n_recovered, n_reused): ``n_replayed`` nodes replayed sklearn's sample order, ``n_reused``
+    were copied from the previous tree.
+
+    ``old_i`` ``(5, m)``: the previous tree's left, right, feature, n_node_samples,
+    missing_go_to_left; ``old_f`` ``(3, m)`` its threshold, impurity, value; ``o_cache`` its
+    :data:`CACHE`, ``o_ties_*`` its tie lists, grown on the first ``n_old`` rows of these inputs
+    and targets (``m = 0``: none); ``o_keys`` the sample-set keys of its reusable nodes, sorted,
+    ``o_ids`` those nodes. A node none of whose samples is new, whose sample set a previous
+    node had (by key, :func:`_set_key`) and whose decisions there hold in any sample order, is
+    decided from it without its data (:func:`_copy_split`, which replays sklearn's random draws)
+    instead of scanned; its children's counterparts are that node's children. ``keep``: fill
+    ``cache`` and the tie lists (else they are left as they are).
 
     A node is grown *replayed* (sklearn's sample order reproduced, ties included, so every sum
     is taken in sklearn's order) or *order-free*: where every sum of its targets is exact in any
@@ -97,15 +128,27 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
     RS = np.empty((F, n), dtype=np.int32)  # _recover's sorted orders (allocated untouched)
     free = mode == 2
     n_recovered = 0
-    # stack of (start, end, depth, parent, is_left, n_constant, f_ord, parent's node mode),
-    # impurity and its error bound
-    st_i = np.empty((n + 1, 8), dtype=np.int64)
+    # stack of (start, end, depth, parent, is_left, n_constant, f_ord, parent's node mode,
+    # new rows in the node, previous counterpart), impurity and its error bounds, the node's
+    # sample-set key
+    st_i = np.empty((n + 1, 10), dtype=np.int64)
     st_f = np.empty(n + 1, dtype=np.float64)
     st_e = np.zeros(n + 1, dtype=np.float64)  # mode 1: bound on |impurity - sklearn's impurity|
+    st_a = np.zeros(n + 1, dtype=np.float64)  # ... in any sample order (CACHE's err)
+    st_h = np.zeros((n + 1, 2), dtype=np.uint64)
+    f_save = np.empty(2 * F, dtype=np.int64)
+    visit = np.empty(F, dtype=np.int64)  # _copy_split's: the features its draws visited
+    tie_f = np.empty(F, dtype=np.int64)  # a node's features reaching its best proxy
+    tie_p = np.empty(F, dtype=np.int64)  # ... and their first positions reaching it
+    n_ties = np.zeros(1, dtype=np.int64)  # entries written to ties_f / ties_t / ties_same
+    n_reused = 0
     top = 0
     st_i[0, 0], st_i[0, 1], st_i[0, 2], st_i[0, 3], st_i[0, 4], st_i[0, 5] = 0, n, 0, -2, 0, 0
     st_i[0, 6] = 0
     st_i[0, 7] = -1  # the root: its sample order is sklearn's (0..n-1)
+    st_i[0, 8] = n - n_old
+    st_i[0, 9] = -1
+    st_h[0, 0], st_h[0, 1] = _set_key(samples, 0, n)
     st_f[0] = np.inf
     top = 1
     w_total = float(n)
@@ -128,6 +171,10 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
         parent_mode = st_i[top, 7]
         impurity = st_f[top]
         imp_err = st_e[top]
+        err_any = st_a[top]
+        n_new = st_i[top, 8]
+        key1 = st_h[top, 0]
+        key2 = st_h[top, 1]
         n_node = end - start
         # this node's mode: 0 replayed, 1 order-free (squared sums may round), 2 exact throughout
         # samples[start:end] holds sklearn's order: the root's, or the parent's partition done
@@ -137,6 +184,104 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
         ):  # recovered (_recover)
             impurity = ns[parent].imp_left if is_left else ns[parent].imp_right
             imp_err = 0.0
+        # an incremental refit: a node without new rows whose sample set a previous node had
+        # (passed down from a copied parent, or found by its key) is decided from that node,
+        # without its data, where sklearn decides it the same (_copy_split)
+        o = st_i[top, 9]
+        if o < 0 and n_new == 0 and not first and o_keys.shape[0] > 0:
+            o = _lookup(o_keys, o_ids, o_cache, key1, key2)
+        status = 0
+        if o >= 0 and n_node == old_i[3, o] and o_cache[o].flag & OK:
+            status, c_f, c_thr, c_mgl, c_swap, c_total, n_visit = _copy_split(
+                o,
+                old_i,
+                old_f,
+                o_cache,
+                o_ties_f,
+                o_ties_t,
+                o_ties_same,
+                state,
+                features,
+                constant_features,
+                n_known,
+                n_node,
+                impurity,
+                imp_err,
+                w_total,
+                f_save,
+                visit,
+            )
+        if status > 0:
+            node = _add_node(node_count, parent, is_left, impurity, n_node, start, left, right,
+                             imp, nsamp, ns)  # fmt: skip
+            node_count += 1
+            n_reused += 1
+            val[node] = old_f[2, o]
+            ns[node].split = end
+            c_mode = 2 if o_cache[o].flag & MODE2 else 1
+            ns[node].mode = c_mode
+            ns[node].entry = False
+            ns[node].part_left = False
+            ns[node].part_right = False
+            # sklearn's sorts here, in the replayed order (what _recover replays below)
+            n_rec = 0
+            anchored = False
+            if c_mode == 1:
+                for i in range(n_visit):
+                    f = visit[i]
+                    if (o_cache[o].sorted >> f) & 1:
+                        tied = (o_cache[o].tied >> f) & 1 != 0
+                    elif (o_cache[o].unsorted >> f) & 1:
+                        continue  # all its values equal: a sort without effect
+                    else:
+                        tied = True  # (known constant before: unknown, "tied" is safe)
+                    nseq[node, n_rec] = f
+                    ntie[node, n_rec] = tied
+                    anchored |= not tied
+                    n_rec += 1
+            ns[node].n_sorted = n_rec
+            ns[node].anchored = anchored
+            ns[node].exact_left = False
+            ns[node].exact_right = False
+            cache[node] = o_cache[o]
+            cache[node].err = err_any
+            _copy_ties(o_cache[o].t0, o_cache[o].tn, o_ties_f, o_ties_t, o_ties_same, c_swap,
+                       ties_f, ties_t, ties_same, n_ties)  # fmt: skip
+            cache[node].t0 = n_ties[0] - o_cache[o].tn
+            if depth > max_depth:
+                max_depth = depth
+            if status == 1:
+                left[node] = TREE_LEAF
+                right[node] = TREE_LEAF
+                feat[node] = TREE_UNDEFINED
+                thr[node] = TREE_UNDEFINED
+                mgl[node] = 0
+                continue
+            o_a = old_i[1, o] if c_swap else old_i[0, o]  # the previous children, new left first
+            o_b = old_i[0, o] if c_swap else old_i[1, o]
+            best_pos = start + old_i[3, o_a]
+            ns[node].split = best_pos
+            feat[node] = c_f
+            thr[node] = c_thr
+            mgl[node] = c_mgl
+            for q in range(start, end):
+                goes_left[S[c_f, q]] = 1 if q < best_pos else 0
+            _split_sorted(S, tmp, goes_left, skip, constant_features, c_total, c_f, start,
+                          best_pos, end)  # fmt: skip
+            for side in range(2):  # push right, then left (popped first)
+                oc = o_b if side == 0 else o_a
+                st_i[top, 0] = best_pos if side == 0 else start
+                st_i[top, 1] = end if side == 0 else best_pos
+                st_i[top, 2], st_i[top, 3], st_i[top, 4] = depth + 1, node, side
+                st_i[top, 5], st_i[top, 6], st_i[top, 7] = c_total, c_f, c_mode
+                st_i[top, 8], st_i[top, 9] = 0, oc
+                st_f[top] = old_f[1, oc]
+                st_e[top] = o_cache[oc].err
+                st_a[top] = o_cache[oc].err
+                st_h[top, 0] = o_cache[oc].key1
+                st_h[top, 1] = o_cache[oc].key2
+                top += 1
+            continue
         if mode == 0:
             node_mode = 0
         elif parent_mode == 2:
@@ -183,6 +328,13 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
         n_total = n_known
         replay_now = node_mode == 0
         rewritten = False
+        drew = not is_leaf
+        tie_mask = np.int64(0)
+        n_tie = 0
+        const_mask = np.int64(0)
+        err_left_any = 0.0
+        err_right_any = 0.0
+        sure_any = True  # the children's leaf tests hold in any sample order
         if not is_leaf:
             lazy = -1  # feature whose sorted order samples[start:end] should hold, if any
             n_pending = 0  # tied features sorted since then (replayed in order when needed)
@@ -264,11 +416,23 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                     iv = samples
                 if node_mode != 0:
                     if n_node >= BLOCK_MIN:
-                        proxy, p, tied = _scan_blocks(Xf, y, iv, start, end, sum_total, w_node,
-                                                      best_proxy, inv, has_ties[f])  # fmt: skip
+                        proxy, p, tied, p_eq = _scan_blocks(Xf, y, iv, start, end, sum_total,
+                                                            w_node, best_proxy, inv,
+                                                            has_ties[f])  # fmt: skip
                     else:
-                        proxy, p, tied = _scan_order_free(Xf, y, iv, start, end, sum_total,
-                                                          w_node, best_proxy, inv)  # fmt: skip
+                        proxy, p, tied, p_eq = _scan_order_free(Xf, y, iv, start, end, sum_total,
+                                                                w_node, best_proxy, inv)  # fmt: skip
+                    # the features reaching the best proxy, and where (sklearn keeps the first)
+                    if p < end:
+                        tie_mask = np.int64(1) << f
+                        tie_f[0] = f
+                        tie_p[0] = p
+                        n_tie = 1
+                    elif p_eq < end:
+                        tie_mask |= np.int64(1) << f
+                        tie_f[n_tie] = f
+                        tie_p[n_tie] = p_eq
+                        n_tie += 1
                     if node_mode == 1:  # record the sort, for _recover
                         nseq[node_count, n_rec] = f
                         ntie[node_count, n_rec] = tied
@@ -356,6 +520,18 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                             * (w_node / w_total)
                             * (abs(impurity) + abs(imp_right) + abs(imp_left))
                         )
+                    # the same bounds for any sample order (a later refit reusing this node)
+                    err_left_any = err_left
+                    e_r = _order_err(w_node, sq_total) + e_l
+                    if e_r > 0.0:
+                        e_r += EPSILON * abs(sq_right)
+                    err_right_any = _quotient_err(e_r, w_right, sq_right, imp_right)
+                    sure_any = not (
+                        (w_left >= 2.0 and err_left_any > 0.0
+                         and abs(imp_left - EPSILON) <= err_left_any)
+                        or (w_right >= 2.0 and err_right_any > 0.0
+                            and abs(imp_right - EPSILON) <= err_right_any)
+                    )  # fmt: skip
                     unsure = (
                         (err_imp > 0.0 and abs(improvement + EPSILON) <= err_imp)
                         or (w_left >= 2.0 and err_left > 0.0
@@ -406,6 +582,8 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                 improvement = (w_node / w_total) * (
                     impurity - (w_right / w_node * imp_right) - (w_left / w_node * imp_left)
                 )
+            for k in range(n_total):
+                const_mask |= np.int64(1) << features[k]
             # constant-feature bookkeeping
             for k in range(n_known):
                 features[k] = constant_features[k]
@@ -413,18 +591,9 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                 constant_features[n_known + k] = features[n_known + k]
             is_leaf = best_pos >= end or improvement + EPSILON < 0.0
         # add the node
-        node = node_count
+        node = _add_node(node_count, parent, is_left, impurity, n_node, start, left, right, imp,
+                         nsamp, ns)  # fmt: skip
         node_count += 1
-        if parent >= 0:
-            if is_left:
-                left[parent] = node
-            else:
-                right[parent] = node
-        imp[node] = impurity
-        nsamp[node] = n_node
-        ns[node].start = start
-        ns[node].parent = parent
-        ns[node].side = is_left == 1
         ns[node].split = best_pos
         ns[node].mode = node_mode
         ns[node].exact_left = False
@@ -443,6 +612,62 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
             ns[node].part_left = False
             ns[node].part_right = False
         val[node] = sum_total / w_node
+        if keep:  # what a later refit needs to reuse the node
+            cache[node].const = const_mask
+            cache[node].tie = tie_mask
+            cache[node].t0 = n_ties[0]
+            cache[node].tn = 0
+            if n_tie > 1 and best_pos < end and not is_leaf:
+                # every feature reaching the best: its threshold, and whether it splits the samples
+                # as the winner does (1), or mirrored (2: left and right swapped), or otherwise (0);
+                # where it comes first in a later refit, 1 and 2 keep the children's subtrees
+                kw1, kw2 = _set_key(S[best_f], start, best_pos)
+                t = n_ties[0]
+                for c in range(n_tie):
+                    fc = tie_f[c]
+                    pc = tie_p[c]
+                    ivc = S[fc]
+                    ties_f[t] = fc
+                    ties_t[t] = (
+                        np.float64(XT[fc, ivc[pc - 1]]) / 2.0 + np.float64(XT[fc, ivc[pc]]) / 2.0
+                    )
+                    same = 0
+                    if pc == best_pos:
+                        kc1, kc2 = _set_key(ivc, start, pc)
+                        if kc1 == kw1 and kc2 == kw2:
+                            same = 1
+                    elif pc - start == end - best_pos:
+                        kc1, kc2 = _set_key(ivc, start, pc)
+                        if kc1 == key1 - kw1 and kc2 == key2 - kw2:
+                            same = 2
+                    ties_same[t] = same
+                    t += 1
+                cache[node].tn = n_tie
+                n_ties[0] = t
+            cache[node].err = err_any
+            c_sorted = np.int64(0)
+            c_tied = np.int64(0)
+            c_known = np.int64(0)
+            if drew:
+                for j in range(ns[node].n_sorted):
+                    c_sorted |= np.int64(1) << nseq[node, j]
+                    if ntie[node, j]:
+                        c_tied |= np.int64(1) << nseq[node, j]
+                for k in range(n_known):
+                    c_known |= np.int64(1) << constant_features[k]
+            cache[node].sorted = c_sorted
+            cache[node].tied = c_tied
+            cache[node].unsorted = ((np.int64(1) << F) - 1) & ~c_known & ~c_sorted
+            cache[node].key1 = key1
+            cache[node].key2 = key2
+            # reusable by a later refit: order-free, decided without sklearn's order, and (a split or
+            # a leaf before or without any split) its tests hold in any sample order
+            reusable = node_mode != 0 and not replay_now and sure_any
+            if drew and is_leaf and n_total < F:
+                reusable = False  # a leaf by its improvement test (which depends on n)
+            cache[node].flag = (
+                (DREW if drew else 0) | (OK if reusable else 0) | (MODE2 if node_mode == 2 else 0)
+            )
         if depth > max_depth:
             max_depth = depth
         if is_leaf:
@@ -462,51 +687,52 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
         else:
             for q in range(start, end):
                 goes_left[S[best_f, q]] = 1 if q < best_pos else 0
-        # a lopsided split is predictable: branch; a balanced one is not: write both ways
-        lopsided = 8 * min(best_pos - start, end - best_pos) < end - start
-        # features constant here stay constant below and are never read again: not split; the
-        # best feature's order is split already (its first best_pos samples go left)
-        for k in range(n_total):
-            skip[constant_features[k]] = True
-        skip[best_f] = True
-        for f in range(F):
-            if skip[f]:
-                skip[f] = False
-                continue
-            a = start
-            b = 0
-            if lopsided:
-                for q in range(start, end):
-                    s_ = S[f, q]
-                    if goes_left[s_]:
-                        S[f, a] = s_
-                        a += 1
-                    else:
-                        tmp[b] = s_
-                        b += 1
-            else:
-                for q in range(start, end):
-                    s_ = S[f, q]
-                    g = np.int64(goes_left[s_])
-                    S[f, a] = s_
-                    tmp[b] = s_
-                    a += g
-                    b += 1 - g  # type: ignore[assignment]
-            for q in range(b):
-                S[f, a + q] = tmp[q]
+        _split_sorted(S, tmp, goes_left, skip, constant_features, n_total, best_f, start,
+                      best_pos, end)  # fmt: skip
+        # the children's sample-set keys and new rows, summed over the smaller one
+        kl1 = kl2 = kr1 = kr2 = np.uint64(0)
+        new_l = new_r = 1
+        if not (keep or n_old > 0):
+            pass
+        elif best_pos - start <= end - best_pos:
+            kl1, kl2 = _set_key(S[best_f], start, best_pos)
+            new_l = 0
+            for q in range(start, best_pos):
+                new_l += S[best_f, q] >= n_old
+            kr1 = key1 - kl1
+            kr2 = key2 - kl2
+            new_r = n_new - new_l
+        else:
+            kr1, kr2 = _set_key(S[best_f], best_pos, end)
+            new_r = 0
+            for q in range(best_pos, end):
+                new_r += S[best_f, q] >= n_old
+            kl1 = key1 - kr1
+            kl2 = key2 - kr2
+            new_l = n_new - new_r
         # push right, then left (popped first)
         st_i[top, 0], st_i[top, 1], st_i[top, 2] = best_pos, end, depth + 1
         st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 0, n_total
         st_i[top, 6] = best_f
         st_i[top, 7] = 0 if replay_now else node_mode
+        st_i[top, 8] = new_r
+        st_i[top, 9] = -1
+        st_h[top, 0] = kr1
+        st_h[top, 1] = kr2
         st_f[top] = imp_right
         st_e[top] = err_right
+        st_a[top] = err_right_any
         top += 1
         st_i[top, 0], st_i[top, 1], st_i[top, 2] = start, best_pos, depth + 1
         st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 1, n_total
         st_i[top, 6] = best_f
         st_i[top, 7] = 0 if replay_now else node_mode
+        st_i[top, 8] = new_l
+        st_i[top, 9] = -1
+        st_h[top, 0] = kl1
+        st_h[top, 1] = kl2
         st_f[top] = imp_left
         st_e[top] = err_left
+        st_a[top] = err_left_any
         top += 1
-    return node_count, max_depth, n_uncertain, n_replayed, n_recovered
+    return node_count, max_depth, n_uncertain, n_replayed, n_recovered, n_reused, n_ties[0]

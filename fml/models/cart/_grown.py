@@ -11,6 +11,7 @@ from sklearn.tree._tree import NODE_DTYPE, Tree
 
 from fml.models.cart._builder import _build
 from fml.models.cart._common import RAND_R_MAX
+from fml.models.cart._incremental import CACHE, OK
 from fml.models.cart._sorted_inputs import SortedInputs
 
 ORDERS = ("strict", "free", "replay")
@@ -41,6 +42,18 @@ class GrownTree:
     replayed: int  # nodes grown replayed
     uncertain: int  # tests decided by our rounding (0 unless order="free")
     recovered: int  # tests for which sklearn's order was recovered
+    reused: int = 0  # nodes copied from the previous tree (an incremental refit)
+    cache: np.ndarray | None = None  # per node: what a later refit needs to reuse it (CACHE)
+    ties: tuple | None = (
+        None  # the nodes' tie lists (feature, threshold, split class 0/1/2), CACHE's t0
+    )
+
+    def __getstate__(self) -> dict:
+        """Pickled without :attr:`cache` (a checkpoint's next refit grows its trees in full)."""
+        state = self.__dict__.copy()
+        state["cache"] = None
+        state["ties"] = None
+        return state
 
     @property
     def node_count(self) -> int:
@@ -82,7 +95,13 @@ def build_tree(
 
 
 def grow_tree(
-    inputs: SortedInputs, y: np.ndarray, random_state: int, *, order: str = "strict"
+    inputs: SortedInputs,
+    y: np.ndarray,
+    random_state: int,
+    *,
+    order: str = "strict",
+    previous: GrownTree | None = None,
+    reusable: bool = False,
 ) -> GrownTree:
     """The tree ``DecisionTreeRegressor(random_state=random_state)`` grows on ``inputs`` and
     ``y`` (shape ``(n,)``, one target per row of ``inputs``), as node arrays.
@@ -107,6 +126,15 @@ def grow_tree(
       reaches such tests; it is no faster than ``"strict"``.
     The counts (:class:`GrownTree` ``replayed``, ``recovered``, ``uncertain``) become the
     estimator's attributes ``fml_replayed_``, ``fml_recovered_`` and ``fml_uncertain_``.
+
+    ``previous``: the tree grown (by this function, any ``random_state``) on the first
+    ``previous.n_node_samples[0]`` rows of these same inputs and targets — the caller vouches
+    for that (the decomposed model's rows only grow). Its subtrees that none of the new rows
+    reach are copied instead of grown where sklearn would grow them again unchanged (an
+    *incremental refit*; ``reused`` counts the nodes): the same tree as without ``previous``
+    (structure, thresholds, counts and values; ``impurity`` within its last bits, as above).
+    ``reusable``: record in the tree what a later refit needs to reuse it (:attr:`GrownTree.cache`,
+    :attr:`GrownTree.ties`; about 90 bytes a node); without, ``previous`` cannot be this tree.
     """
     if order not in ORDERS:
         raise ValueError(f"order must be one of {ORDERS}, got {order!r}")
@@ -126,8 +154,43 @@ def grow_tree(
     val = np.empty(cap, np.float64)
     mgl = np.empty(cap, np.uint8)
     mode = {"replay": 0, "strict": 1, "free": 2}[order]
+    # (the reuse bookkeeping holds per-feature bit masks: at most 62 features; strict order)
+    reusable = reusable and mode == 1 and F <= 62
+    o_ties: tuple = (np.zeros(0, np.int64), np.zeros(0, np.float64), np.zeros(0, np.uint8))
+    if (
+        previous is not None
+        and previous.cache is not None
+        and previous.ties is not None
+        and mode == 1
+        and F <= 62
+    ):
+        n_old = int(previous.n_node_samples[0])
+        if n_old > n or previous.n_features != F:
+            raise ValueError(f"previous was grown on {n_old} rows of {previous.n_features} "
+                             f"features, these inputs have {n} of {F}")  # fmt: skip
+        old_i = np.stack([previous.left, previous.right, previous.feature,
+                          previous.n_node_samples,
+                          previous.missing_go_to_left.astype(np.int64)])  # fmt: skip
+        old_f = np.stack([previous.threshold, previous.impurity, previous.value])
+        o_cache = previous.cache
+        o_ties = previous.ties
+        o_ids = np.flatnonzero(o_cache["flag"] & OK)
+        o_ids = o_ids[np.argsort(o_cache["key1"][o_ids], kind="stable")]
+        o_keys = np.ascontiguousarray(o_cache["key1"][o_ids])
+    else:
+        n_old = 0
+        old_i = np.zeros((5, 0), np.int64)
+        old_f = np.zeros((3, 0), np.float64)
+        o_cache = np.zeros(0, CACHE)
+        o_ids = np.zeros(0, np.int64)
+        o_keys = np.zeros(0, np.uint64)
+    # the reuse bookkeeping (written where it is kept, or where the builder copies nodes)
+    c_cap = cap if reusable or n_old > 0 else 0
+    cache = np.zeros(c_cap, CACHE)
+    ties = (np.empty(c_cap * F, np.int64), np.empty(c_cap * F, np.float64),
+            np.empty(c_cap * F, np.uint8))  # fmt: skip
     shared = inputs.shared()
-    count, depth, uncertain, replayed, recovered = _build(
+    count, depth, uncertain, replayed, recovered, reused, n_ties = _build(
         inputs.XT,
         y,
         inputs.order,
@@ -142,7 +205,18 @@ def grow_tree(
         nsamp,
         val,
         mgl,
+        cache,
+        *ties,
+        old_i,
+        old_f,
+        o_cache,
+        *o_ties,
+        o_keys,
+        o_ids,
+        n_old,
+        reusable,
     )
+    cache = cache[:count].copy()
     return GrownTree(
         left=left[:count],
         right=right[:count],
@@ -158,4 +232,7 @@ def grow_tree(
         replayed=int(replayed),
         uncertain=int(uncertain),
         recovered=int(recovered),
+        reused=int(reused),
+        cache=cache if reusable else None,
+        ties=tuple(a[:n_ties].copy() for a in ties) if reusable else None,
     )

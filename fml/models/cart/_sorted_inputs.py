@@ -48,6 +48,7 @@ class SortedInputs:
         self._vals = np.empty((0, 0), dtype=np.float32)  # XT's values in each sorted order
         self._has_ties = np.zeros(0, dtype=np.bool_)
         self._inv = np.zeros(1, dtype=np.float64)
+        self.kept = 0  # rows the last update kept from the one before (0: sorted afresh)
 
     def shared(self) -> tuple:
         """What every tree of a refit reads besides :attr:`order`: whether each feature has two
@@ -70,10 +71,12 @@ class SortedInputs:
             or n_old > n
             or not np.array_equal(XT[:, :n_old], self.XT)
         ):
+            kept = 0
             old = np.empty((F, 0), dtype=np.int32)
             old_vals = np.empty((F, 0), dtype=np.float32)
             new_sorted = np.argsort(XT, axis=1, kind="stable").astype(np.int32)
         else:
+            kept = n_old
             old = self.order
             old_vals = self._vals
             new = np.arange(n_old, n)
@@ -90,3 +93,4 @@ class SortedInputs:
             inv[1:] = 1.0 / np.arange(1, cap)
         # published only once complete: the trees of a refit read them from several threads
         self.XT, self.order, self._vals, self._has_ties, self._inv = XT, order, vals, has_ties, inv
+        self.kept = kept

@@ -19,8 +19,10 @@ def _rand_int(low, high, state):
     x ^= np.uint32(x >> np.uint32(17))
     x ^= np.uint32(x << np.uint32(5))
     state[0] = x
-    r = np.int64(x % np.uint32(2147483648))
-    return low + r % (high - low)
+    # (x % RAND_R_MAX) % (high - low), in unsigned 32-bit arithmetic: same value (both operands
+    # are below 2**31 and non-negative), one 32-bit division instead of a signed 64-bit one
+    r = x & np.uint32(0x7FFFFFFF)
+    return low + np.int64(r % np.uint32(high - low))
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -40,23 +42,27 @@ def _scan_order_free(x, y, iv, start, end, sum_total, w_node, best_proxy, inv):
     ``x[iv[q]]`` and ``y[iv[q]]`` are the feature's value and the target at sorted position
     ``q``. sklearn updates its left sums forward, or backward from the node total after
     a long jump; with exact sums both give the same value, so one forward pass does. Returns the
-    best proxy and its position (``end`` when no position beats ``best_proxy``), and whether two
-    samples share a value (then sklearn's sort of the feature depends on the order it starts from).
+    best proxy and its position (``end`` when no position beats ``best_proxy``), whether two
+    samples share a value (then sklearn's sort of the feature depends on the order it starts from),
+    and, where no position beats ``best_proxy``, the first position that *equals* it (``end``:
+    none; a tie between features: sklearn keeps the one it visits first, which an incremental
+    refit needs to know).
 
     sklearn's proxy is computed (two divisions) only where a cheap estimate with reciprocals
     ``inv[k] = 1/k`` (off by a few ulps) says it could beat the best so far.
     """
-    sum_left, best_proxy, best_pos, tied = _scan_range(
-        x, y, iv, start, end, start, end - 1, 0.0, sum_total, w_node, best_proxy, end, inv
+    sum_left, best_proxy, best_pos, tied, eq_pos = _scan_range(
+        x, y, iv, start, end, start, end - 1, 0.0, sum_total, w_node, best_proxy, end, inv, end
     )
-    return best_proxy, best_pos, tied
+    return best_proxy, best_pos, tied, eq_pos if best_pos == end else end
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
 def _scan_range(x, y, iv, start, end, q0, q1, sum_left, sum_total, w_node, best_proxy, best_pos,
-                inv):  # fmt: skip
+                inv, eq_pos):  # fmt: skip
     """The positions after ``q0 .. q1 - 1`` of :func:`_scan_order_free` (``sum_left``: the sum
-    before ``q0``): returns the sum after them, the best proxy and position, the tie flag."""
+    before ``q0``): returns the sum after them, the best proxy and position, the tie flag, and
+    ``eq_pos`` or, if that is ``end``, the first position whose proxy equalled the best so far."""
     cut = best_proxy - 1e-12 * abs(best_proxy)
     tied = False
     v = x[iv[q0]]
@@ -78,7 +84,9 @@ def _scan_range(x, y, iv, start, end, q0, q1, sum_left, sum_total, w_node, best_
                     best_proxy = proxy
                     best_pos = q + 1
                     cut = best_proxy - 1e-12 * abs(best_proxy)
-    return sum_left, best_proxy, best_pos, tied
+                elif proxy == best_proxy and eq_pos == end:
+                    eq_pos = q + 1
+    return sum_left, best_proxy, best_pos, tied, eq_pos
 
 
 BLOCK = 32
@@ -98,8 +106,9 @@ def _scan_blocks(x, y, iv, start, end, sum_total, w_node, best_proxy, inv, may_t
     positions a first pass (sums only) bounds ``|D|`` and ``k (m - k)``; if the bound (widened
     far beyond rounding) stays below the best so far, no position in the block can beat it and
     the block's values are never read. Otherwise the block is scanned exactly as
-    :func:`_scan_order_free` does. Same result; the tie flag is ``may_tie`` where a block was
-    skipped (unknown, so "tied": the safe answer for the replays that read it).
+    :func:`_scan_order_free` does. Same result (a skipped block lies below the best, so it can
+    neither beat nor equal it); the tie flag is ``may_tie`` where a block was skipped (unknown,
+    so "tied": the safe answer for the replays that read it).
     """
     m = w_node
     mean = sum_total / w_node
@@ -107,7 +116,9 @@ def _scan_blocks(x, y, iv, start, end, sum_total, w_node, best_proxy, inv, may_t
     cut = best_proxy - 1e-12 * abs(best_proxy)
     best_pos = end
     sum_left = 0.0
+    best_in = best_proxy
     tied = False
+    eq_pos = end
     skipped = False
     q = start
     last = end - 1
@@ -134,12 +145,25 @@ def _scan_blocks(x, y, iv, start, end, sum_total, w_node, best_proxy, inv, may_t
             q = qb
             continue
         # pass 2: the block exactly as _scan_order_free scans it
-        sum_left, best_proxy, best_pos, t_ = _scan_range(
-            x, y, iv, start, end, q, qb, sum_left, sum_total, w_node, best_proxy, best_pos, inv
+        sum_left, best_proxy, best_pos, t_, eq_pos = _scan_range(
+            x,
+            y,
+            iv,
+            start,
+            end,
+            q,
+            qb,
+            sum_left,
+            sum_total,
+            w_node,
+            best_proxy,
+            best_pos,
+            inv,
+            eq_pos,
         )
         tied |= t_
         cut = best_proxy - 1e-12 * abs(best_proxy)
         q = qb
     if skipped:
         tied = may_tie
-    return best_proxy, best_pos, tied
+    return best_proxy, best_pos, tied, eq_pos if best_proxy == best_in else end
