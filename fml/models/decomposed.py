@@ -63,7 +63,7 @@ class ModelConfig:
     implementation choice: it changes no result and is not part of a run's identity."""
     incremental_refit: bool = implementation(False)
     """Grow each refit's trees from the previous ones where the new rows leave a node's samples
-    unchanged (``cart.grow_tree``'s ``previous``): the same trees, bit for bit; 0.95-1.2x the
+    unchanged (``cart.grow_tree``'s ``previous``): the same trees, bit for bit; 0.7-1.0x the
     speed of a full refit as measured, so off by default (``docs/tree-builder.md``, "Incremental
     refits"). Only with ``tree_builder="strict"``. An implementation choice: it changes no
     result and is not part of a run's identity."""
