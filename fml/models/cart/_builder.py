@@ -692,24 +692,18 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
         # the children's sample-set keys and new rows, summed over the smaller one
         kl1 = kl2 = kr1 = kr2 = np.uint64(0)
         new_l = new_r = 1
-        if not (keep or n_old > 0):
-            pass
-        elif best_pos - start <= end - best_pos:
-            kl1, kl2 = _set_key(S[best_f], start, best_pos)
-            new_l = 0
-            for q in range(start, best_pos):
-                new_l += S[best_f, q] >= n_old
-            kr1 = key1 - kl1
-            kr2 = key2 - kl2
-            new_r = n_new - new_l
-        else:
-            kr1, kr2 = _set_key(S[best_f], best_pos, end)
-            new_r = 0
-            for q in range(best_pos, end):
-                new_r += S[best_f, q] >= n_old
-            kl1 = key1 - kr1
-            kl2 = key2 - kr2
-            new_l = n_new - new_r
+        if keep or n_old > 0:
+            small_left = best_pos - start <= end - best_pos
+            a_, b_ = (start, best_pos) if small_left else (best_pos, end)
+            ks1, ks2 = _set_key(S[best_f], a_, b_)
+            new_s = 0
+            for q in range(a_, b_):
+                new_s += S[best_f, q] >= n_old
+            ko1, ko2, new_o = key1 - ks1, key2 - ks2, n_new - new_s
+            if small_left:
+                kl1, kl2, new_l, kr1, kr2, new_r = ks1, ks2, new_s, ko1, ko2, new_o
+            else:
+                kl1, kl2, new_l, kr1, kr2, new_r = ko1, ko2, new_o, ks1, ks2, new_s
         # push right, then left (popped first)
         st_i[top, 0], st_i[top, 1], st_i[top, 2] = best_pos, end, depth + 1
         st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 0, n_total
