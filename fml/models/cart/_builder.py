@@ -65,6 +65,16 @@ def _add_node(node, parent, is_left, impurity, n_node, start, left, right, imp, 
     return node
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _mark_leaf(node, left, right, feat, thr, mgl):
+    """Make ``node`` a leaf, as sklearn marks one."""
+    left[node] = TREE_LEAF
+    right[node] = TREE_LEAF
+    feat[node] = TREE_UNDEFINED
+    thr[node] = TREE_UNDEFINED
+    mgl[node] = 0
+
+
 @numba.njit(cache=True, nogil=True)
 def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr, imp,
            nsamp, val, mgl, cache, ties_f, ties_t, ties_same, old_i, old_f, o_cache, o_ties_f,
@@ -251,11 +261,7 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
             if depth > max_depth:
                 max_depth = depth
             if status == 1:
-                left[node] = TREE_LEAF
-                right[node] = TREE_LEAF
-                feat[node] = TREE_UNDEFINED
-                thr[node] = TREE_UNDEFINED
-                mgl[node] = 0
+                _mark_leaf(node, left, right, feat, thr, mgl)
                 continue
             o_a = old_i[1, o] if c_swap else old_i[0, o]  # the previous children, new left first
             o_b = old_i[0, o] if c_swap else old_i[1, o]
@@ -671,11 +677,7 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
         if depth > max_depth:
             max_depth = depth
         if is_leaf:
-            left[node] = TREE_LEAF
-            right[node] = TREE_LEAF
-            feat[node] = TREE_UNDEFINED
-            thr[node] = TREE_UNDEFINED
-            mgl[node] = 0
+            _mark_leaf(node, left, right, feat, thr, mgl)
             continue
         feat[node] = best_f
         thr[node] = best_thr
