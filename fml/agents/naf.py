@@ -17,8 +17,9 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from fml.agents import torch_utils
 from fml.agents.base import StepAgent
-from fml.agents.torch_utils import mlp, multi_tensor, setup_torch
+from fml.agents.torch_utils import mlp, multi_tensor, setup_torch, zero_grads
 from fml.settings import implementation
 
 
@@ -138,13 +139,18 @@ class NAFAgent(StepAgent):
         with t.no_grad():
             y = r + c.gamma * (1.0 - d) * self.v_target(s2).squeeze(-1)
         loss = ((self._q(s, a) - y) ** 2).mean()
-        self.opt.zero_grad()
+        zero_grads(self.opt)
         loss.backward()
         t.nn.utils.clip_grad_norm_(self.params, c.clip_norm)
         self.opt.step()
-        with t.no_grad():
-            for p, pt in zip(self.v.parameters(), self.v_target.parameters(), strict=True):
-                pt.mul_(1 - c.target_tau).add_(c.target_tau * p)
+        with t.no_grad():  # target <- target * (1 - tau) + (tau * online), tensor by tensor
+            online, target = list(self.v.parameters()), list(self.v_target.parameters())
+            if torch_utils.LEAN:  # the same ops in one call each (torch's multi-tensor path)
+                t._foreach_mul_(target, 1 - c.target_tau)
+                t._foreach_add_(target, t._foreach_mul(online, c.target_tau))
+            else:
+                for p, pt in zip(online, target, strict=True):
+                    pt.mul_(1 - c.target_tau).add_(c.target_tau * p)
 
     def new_extra(self) -> np.ndarray:
         return np.zeros(self.A)  # this environment's OU noise

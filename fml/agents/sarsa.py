@@ -14,7 +14,7 @@ import gymnasium as gym
 import numpy as np
 
 from fml.agents.base import StepAgent
-from fml.agents.torch_utils import boltzmann, mlp, multi_tensor, setup_torch
+from fml.agents.torch_utils import boltzmann, mlp, multi_tensor, setup_torch, zero_grads
 from fml.settings import implementation
 
 
@@ -67,7 +67,7 @@ class SarsaAgent(StepAgent):
         t = self.torch
         pred = self.q(t.as_tensor(s, dtype=t.float32)[None])[0, a]
         loss = (pred - t.tensor(target, dtype=t.float32)) ** 2
-        self.opt.zero_grad()
+        zero_grads(self.opt)
         loss.backward()
         self.opt.step()
 

@@ -73,14 +73,18 @@ class _SB3Agent:
         self._multi_tensor()
 
     def _multi_tensor(self) -> None:
-        """Every optimizer of the model on torch's multi-tensor path (same numbers, less
-        Python: :func:`fml.agents.torch_utils.multi_tensor`)."""
-        from fml.agents.torch_utils import multi_tensor, optimizers_of
+        """Every optimizer of the model on torch's multi-tensor path, without zero_grad's
+        wrappers, and the policy without repeated mode switches (same numbers, less Python:
+        :func:`fml.agents.torch_utils.multi_tensor`, ``lean_zero_grad``, ``lean_policy``)."""
+        from fml.agents.torch_utils import lean_policy, lean_zero_grad, multi_tensor, optimizers_of
 
         m = self.model
         policy = getattr(m, "policy", None)
-        multi_tensor(*optimizers_of(m, policy, getattr(policy, "actor", None),
-                                    getattr(policy, "critic", None)))  # fmt: skip
+        optimizers = optimizers_of(m, policy, getattr(policy, "actor", None),
+                                   getattr(policy, "critic", None))  # fmt: skip
+        multi_tensor(*optimizers)
+        lean_zero_grad(*optimizers)
+        lean_policy(policy)
 
     def _watch_noise(self) -> None:
         """Keep the torch generator's state before each gSDE noise draw (see the class doc)."""
@@ -116,8 +120,11 @@ class _SB3Agent:
             cbs = callback = ConvertCallback(callback)  # SB3's own rule for a plain function
         if self.pause_point is not None:
             cbs = CallbackList([_Pause()] + ([callback] if callback is not None else []))
-        self.model.learn(total_timesteps=int(total_timesteps), callback=cbs,
-                         reset_num_timesteps=start_obs is None)  # fmt: skip
+        from fml.agents.torch_utils import no_distribution_checks
+
+        with no_distribution_checks():
+            self.model.learn(total_timesteps=int(total_timesteps), callback=cbs,
+                             reset_num_timesteps=start_obs is None)  # fmt: skip
         return self
 
     def checkpoint_state(self) -> dict[str, Any]:

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -108,8 +109,118 @@ def mlp(n_in: int, hidden: Sequence[int], n_out: int):
 
 
 def boltzmann(q: np.ndarray, tau: float, rng: np.random.Generator) -> int:
-    """Sample an action with probabilities softmax(q / tau) (keras-rl's BoltzmannQPolicy)."""
+    """Sample an action with probabilities softmax(q / tau) (keras-rl's BoltzmannQPolicy).
+
+    ``q``: shape ``(n_actions,)``. Draws exactly what ``rng.choice(n, p=p)`` draws (numpy's
+    Generator inverts the normalised cumulative sum at one uniform draw, ``side="right"``),
+    without its argument checks: about half the time per call (the same draws for the same
+    generator: ``tests/test_baselines_lean.py``; :data:`LEAN` False: ``rng.choice`` itself)."""
     z = np.clip(np.asarray(q, dtype=np.float64) / tau, -500.0, 500.0)
     p = np.exp(z - z.max())
     p /= p.sum()
-    return int(rng.choice(len(p), p=p))
+    if not LEAN:
+        return int(rng.choice(len(p), p=p))
+    cdf = np.cumsum(p)
+    cdf /= cdf[-1]
+    return int(np.searchsorted(cdf, rng.random(), side="right"))
+
+
+LEAN = True
+"""Whether the baselines skip work that is not the algorithm (:func:`boltzmann`'s checks,
+:func:`lean_policy`'s recursive mode switches and :func:`lean_zero_grad`'s wrappers): same
+numbers bit for bit; ``False`` is the benchmarks' reference (``benchmarks/baseline_speed.py``)."""
+
+
+class _ModeSwitch:
+    """A policy's ``set_training_mode`` that sets the same modules' ``training`` flags as the
+    policy's own method does, directly instead of through torch's recursive ``Module.train``.
+
+    SB3 switches the policy to training mode before each gradient step and back before each
+    environment step; the recursive walk (a generator per module, ``Module.__setattr__``) is
+    ~10% of a DQN run and ~4% of a SAC run. Which modules the policy's method switches (DQN's
+    and SAC's leave their target networks alone) is found once, by calling it both ways; the
+    flags are then set exactly as it sets them (``tests/test_baselines_lean.py``).
+    """
+
+    def __init__(self, policy: Any):
+        self.policy = policy
+        self.switch = type(policy).set_training_mode
+        modules = list(policy.modules())
+        before = [m.training for m in modules]
+        self.switch(policy, True)
+        on = [m.training for m in modules]
+        self.switch(policy, False)
+        self.modules = [m for m, a in zip(modules, on, strict=True) if a and not m.training]
+        for m, flag in zip(modules, before, strict=True):
+            m.__dict__["training"] = flag
+        import torch.nn as nn
+
+        # a module with its own train() (e.g. one that does more than set the flag): the original
+        self.direct = all(type(m).train is nn.Module.train for m in self.modules)
+
+    def __call__(self, mode: bool) -> None:
+        if not self.direct:
+            self.switch(self.policy, mode)
+            return
+        mode = bool(mode)
+        for m in self.modules:
+            m.__dict__["training"] = mode
+
+
+class _SetGradsToNone:
+    """``optimizer.zero_grad()`` as torch does it by default (``set_to_none=True``: each
+    parameter's ``grad`` becomes ``None``), without its profiler and compiler wrappers."""
+
+    def __init__(self, optimizer: Any):
+        self.optimizer = optimizer
+
+    def __call__(self, set_to_none: bool = True) -> None:
+        if not set_to_none:
+            return type(self.optimizer).zero_grad(self.optimizer, set_to_none=False)
+        zero_grads(self.optimizer)
+
+
+def zero_grads(optimizer: Any) -> None:
+    """``optimizer.zero_grad()`` (torch's default ``set_to_none=True``), without its profiler and
+    compiler wrappers when :data:`LEAN` (~0.3 ms a call here, a few % of a baseline run)."""
+    if not LEAN:
+        optimizer.zero_grad()
+        return
+    for group in optimizer.param_groups:
+        for p in group["params"]:
+            p.grad = None
+
+
+@contextmanager
+def no_distribution_checks() -> Iterator[None]:
+    """Within: torch distributions skip their argument checks (``validate_args``; they only
+    raise on invalid parameters or samples, and change no number), as SB3's PPO and SAC make a
+    distribution every step (~3% of a run). Restored on leaving; nothing with :data:`LEAN`
+    False."""
+    from torch.distributions import Distribution
+
+    before = Distribution._validate_args
+    if LEAN:
+        Distribution.set_default_validate_args(False)
+    try:
+        yield
+    finally:
+        Distribution.set_default_validate_args(before)
+
+
+def lean_policy(policy: Any) -> None:
+    """Give an SB3 policy a ``set_training_mode`` without torch's recursive walk
+    (:class:`_ModeSwitch`); on a restored policy it binds to that one. Nothing with :data:`LEAN`
+    False."""
+    if LEAN and policy is not None and hasattr(policy, "set_training_mode"):
+        policy.set_training_mode = _ModeSwitch(policy)
+
+
+def lean_zero_grad(*optimizers: Any) -> None:
+    """Give each torch optimizer a ``zero_grad`` without wrappers (:class:`_SetGradsToNone`).
+    ``None`` entries are skipped; nothing with :data:`LEAN` False."""
+    if not LEAN:
+        return
+    for opt in optimizers:
+        if opt is not None:
+            opt.zero_grad = _SetGradsToNone(opt)

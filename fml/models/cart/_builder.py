@@ -75,6 +75,163 @@ def _mark_leaf(node, left, right, feat, thr, mgl):
     mgl[node] = 0
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _push(st_i, st_f, st_e, st_a, st_h, top, start, end, depth, parent, is_left, n_const, f_ord,
+          parent_mode, n_new, previous, key1, key2, impurity, err, err_any):  # fmt: skip
+    """Push a node onto the builder's stack (the fields its loop pops); returns the new top."""
+    st_i[top, 0], st_i[top, 1], st_i[top, 2] = start, end, depth
+    st_i[top, 3], st_i[top, 4], st_i[top, 5] = parent, is_left, n_const
+    st_i[top, 6], st_i[top, 7] = f_ord, parent_mode
+    st_i[top, 8], st_i[top, 9] = n_new, previous
+    st_h[top, 0], st_h[top, 1] = key1, key2
+    st_f[top] = impurity
+    st_e[top] = err
+    st_a[top] = err_any
+    return top + 1
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _sums(y, order, start, end):
+    """criterion.init's sums over ``y[order[start:end]]``, in that order: (sum, sum of squares,
+    weight)."""
+    s = 0.0
+    sq = 0.0
+    w = 0.0
+    for q in range(start, end):
+        yi = y[order[q]]
+        s += 1.0 * yi
+        sq += (1.0 * yi) * yi
+        w += 1.0
+    return s, sq, w
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _order_bounds(entry_exact, w_node, w_total, sq_total, impurity, imp_err, w_left, sq_left,
+                  w_right, sq_right, imp_left, imp_right, improvement):  # fmt: skip
+    """An order-free node's rounding bounds (mode 1: squared sums taken in another order than
+    sklearn's; the node's total excepted where its order is sklearn's, ``entry_exact``).
+
+    Returns the bounds on the children's impurities (this refit's order, and any order, as a
+    later refit reusing the node needs), whether the children's leaf tests hold in any order,
+    and whether a test (improvement, or a child's leaf test) could flip within the bounds here.
+    """
+    e_tot = 0.0 if entry_exact else _order_err(w_node, sq_total)
+    e_l = _order_err(w_left, sq_left)
+    e_r = e_tot + e_l
+    if e_r > 0.0:
+        e_r += EPSILON * abs(sq_right)
+    err_left = _quotient_err(e_l, w_left, sq_left, imp_left)
+    err_right = _quotient_err(e_r, w_right, sq_right, imp_right)
+    err_imp = (w_node / w_total) * (
+        imp_err + w_right / w_node * err_right + w_left / w_node * err_left
+    )
+    if err_imp > 0.0:
+        err_imp += (
+            4.0 * EPSILON * (w_node / w_total) * (abs(impurity) + abs(imp_right) + abs(imp_left))
+        )
+    # the same bounds for any sample order (a later refit reusing this node)
+    err_left_any = err_left
+    e_r = _order_err(w_node, sq_total) + e_l
+    if e_r > 0.0:
+        e_r += EPSILON * abs(sq_right)
+    err_right_any = _quotient_err(e_r, w_right, sq_right, imp_right)
+    sure_any = not (
+        (w_left >= 2.0 and err_left_any > 0.0 and abs(imp_left - EPSILON) <= err_left_any)
+        or (w_right >= 2.0 and err_right_any > 0.0 and abs(imp_right - EPSILON) <= err_right_any)
+    )
+    unsure = (
+        (err_imp > 0.0 and abs(improvement + EPSILON) <= err_imp)
+        or (w_left >= 2.0 and err_left > 0.0 and abs(imp_left - EPSILON) <= err_left)
+        or (w_right >= 2.0 and err_right > 0.0 and abs(imp_right - EPSILON) <= err_right)
+    )
+    return err_left, err_right, err_left_any, err_right_any, sure_any, unsure
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _record_ties(XT, S, tie_f, tie_p, n_tie, best_f, start, best_pos, end, key1, key2, ties_f,
+                 ties_t, ties_same, t):  # fmt: skip
+    """Write a node's tie list from entry ``t`` on: every feature reaching the best proxy, its
+    threshold, and whether it splits the samples as the winner ``best_f`` does (1), mirrored
+    (2: left and right swapped) or otherwise (0). Where it comes first in a later refit, 1 and 2
+    keep the children's subtrees. Returns the next free entry."""
+    kw1, kw2 = _set_key(S[best_f], start, best_pos)
+    for c in range(n_tie):
+        fc = tie_f[c]
+        pc = tie_p[c]
+        ivc = S[fc]
+        ties_f[t] = fc
+        ties_t[t] = np.float64(XT[fc, ivc[pc - 1]]) / 2.0 + np.float64(XT[fc, ivc[pc]]) / 2.0
+        same = 0
+        if pc == best_pos:
+            kc1, kc2 = _set_key(ivc, start, pc)
+            if kc1 == kw1 and kc2 == kw2:
+                same = 1
+        elif pc - start == end - best_pos:
+            kc1, kc2 = _set_key(ivc, start, pc)
+            if kc1 == key1 - kw1 and kc2 == key2 - kw2:
+                same = 2
+        ties_same[t] = same
+        t += 1
+    return t
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _children_keys(S, best_f, start, best_pos, end, key1, key2, n_new, n_old):
+    """The children's sample-set keys and new-row counts, summed over the smaller child (the
+    other's are the node's less it): (left key1, key2, new rows, right key1, key2, new rows)."""
+    small_left = best_pos - start <= end - best_pos
+    a_, b_ = (start, best_pos) if small_left else (best_pos, end)
+    ks1, ks2 = _set_key(S[best_f], a_, b_)
+    new_s = 0
+    for q in range(a_, b_):
+        new_s += S[best_f, q] >= n_old
+    ko1, ko2, new_o = key1 - ks1, key2 - ks2, n_new - new_s
+    if small_left:
+        return ks1, ks2, new_s, ko1, ko2, new_o
+    return ko1, ko2, new_o, ks1, ks2, new_s
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _sort_masks(nseq, ntie, node, n_sorted, drew, constant_features, n_known, F):
+    """A node's sorts as :data:`CACHE` keeps them: bit masks of the features sklearn sorted there
+    (``nseq[node, :n_sorted]``), of those with ties, and of those it never sorted (neither
+    sorted nor known constant; nothing where it drew no feature)."""
+    c_sorted = np.int64(0)
+    c_tied = np.int64(0)
+    c_known = np.int64(0)
+    if drew:
+        for j in range(n_sorted):
+            c_sorted |= np.int64(1) << nseq[node, j]
+            if ntie[node, j]:
+                c_tied |= np.int64(1) << nseq[node, j]
+        for k in range(n_known):
+            c_known |= np.int64(1) << constant_features[k]
+    return c_sorted, c_tied, ((np.int64(1) << F) - 1) & ~c_known & ~c_sorted
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _replayed_sorts(o_cache, o, visit, n_visit, nseq, ntie, node):
+    """A reused node's sorts as sklearn makes them in this refit: the features its replayed draws
+    visited (``visit[:n_visit]``), each with its tie flag from the previous node ``o``'s cache
+    (all-equal features skipped: a sort without effect). Writes ``nseq``/``ntie[node]``;
+    returns how many, and whether one had no ties."""
+    n_rec = 0
+    anchored = False
+    for i in range(n_visit):
+        f = visit[i]
+        if (o_cache[o].sorted >> f) & 1:
+            tied = (o_cache[o].tied >> f) & 1 != 0
+        elif (o_cache[o].unsorted >> f) & 1:
+            continue  # all its values equal: a sort without effect
+        else:
+            tied = True  # (known constant before: unknown, "tied" is safe)
+        nseq[node, n_rec] = f
+        ntie[node, n_rec] = tied
+        anchored |= not tied
+        n_rec += 1
+    return n_rec, anchored
+
+
 @numba.njit(cache=True, nogil=True)
 def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr, imp,
            nsamp, val, mgl, cache, ties_f, ties_t, ties_same, old_i, old_f, o_cache, o_ties_f,
@@ -152,15 +309,9 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
     tie_p = np.empty(F, dtype=np.int64)  # ... and their first positions reaching it
     n_ties = np.zeros(1, dtype=np.int64)  # entries written to ties_f / ties_t / ties_same
     n_reused = 0
-    top = 0
-    st_i[0, 0], st_i[0, 1], st_i[0, 2], st_i[0, 3], st_i[0, 4], st_i[0, 5] = 0, n, 0, -2, 0, 0
-    st_i[0, 6] = 0
-    st_i[0, 7] = -1  # the root: its sample order is sklearn's (0..n-1)
-    st_i[0, 8] = n - n_old
-    st_i[0, 9] = -1
-    st_h[0, 0], st_h[0, 1] = _set_key(samples, 0, n)
-    st_f[0] = np.inf
-    top = 1
+    r1, r2 = _set_key(samples, 0, n)  # the root (parent -2; its sample order sklearn's, mode -1)
+    top = _push(st_i, st_f, st_e, st_a, st_h, 0, 0, n, 0, -2, 0, 0, 0, -1, n - n_old, -1, r1, r2,
+                np.inf, 0.0, 0.0)  # fmt: skip
     w_total = float(n)
     node_count = 0
     max_depth = 0
@@ -233,22 +384,9 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
             ns[node].entry = False
             ns[node].part_left = False
             ns[node].part_right = False
-            # sklearn's sorts here, in the replayed order (what _recover replays below)
-            n_rec = 0
-            anchored = False
-            if c_mode == 1:
-                for i in range(n_visit):
-                    f = visit[i]
-                    if (o_cache[o].sorted >> f) & 1:
-                        tied = (o_cache[o].tied >> f) & 1 != 0
-                    elif (o_cache[o].unsorted >> f) & 1:
-                        continue  # all its values equal: a sort without effect
-                    else:
-                        tied = True  # (known constant before: unknown, "tied" is safe)
-                    nseq[node, n_rec] = f
-                    ntie[node, n_rec] = tied
-                    anchored |= not tied
-                    n_rec += 1
+            n_rec, anchored = 0, False
+            if c_mode == 1:  # sklearn's sorts here, in the replayed order (for _recover below)
+                n_rec, anchored = _replayed_sorts(o_cache, o, visit, n_visit, nseq, ntie, node)
             ns[node].n_sorted = n_rec
             ns[node].anchored = anchored
             ns[node].exact_left = False
@@ -276,17 +414,10 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                           best_pos, end)  # fmt: skip
             for side in range(2):  # push right, then left (popped first)
                 oc = o_b if side == 0 else o_a
-                st_i[top, 0] = best_pos if side == 0 else start
-                st_i[top, 1] = end if side == 0 else best_pos
-                st_i[top, 2], st_i[top, 3], st_i[top, 4] = depth + 1, node, side
-                st_i[top, 5], st_i[top, 6], st_i[top, 7] = c_total, c_f, c_mode
-                st_i[top, 8], st_i[top, 9] = 0, oc
-                st_f[top] = old_f[1, oc]
-                st_e[top] = o_cache[oc].err
-                st_a[top] = o_cache[oc].err
-                st_h[top, 0] = o_cache[oc].key1
-                st_h[top, 1] = o_cache[oc].key2
-                top += 1
+                top = _push(st_i, st_f, st_e, st_a, st_h, top, best_pos if side == 0 else start,
+                            end if side == 0 else best_pos, depth + 1, node, side, c_total, c_f,
+                            c_mode, 0, oc, o_cache[oc].key1, o_cache[oc].key2, old_f[1, oc],
+                            o_cache[oc].err, o_cache[oc].err)  # fmt: skip
             continue
         if mode == 0:
             node_mode = 0
@@ -302,21 +433,7 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
             n_replayed += 1
         # criterion.init: sums in the node's sample order (order-free: any order; sklearn's where
         # it is known, for exact squared sums)
-        sum_total = 0.0
-        sq_total = 0.0
-        w_node = 0.0
-        if entry_exact:
-            for q in range(start, end):
-                yi = y[samples[q]]
-                sum_total += 1.0 * yi
-                sq_total += (1.0 * yi) * yi
-                w_node += 1.0
-        else:
-            for q in range(start, end):
-                yi = y[S[f_ord, q]]
-                sum_total += 1.0 * yi
-                sq_total += (1.0 * yi) * yi
-                w_node += 1.0
+        sum_total, sq_total, w_node = _sums(y, samples if entry_exact else S[f_ord], start, end)
         is_leaf = n_node < 2
         if first:
             impurity = sq_total / w_node - (sum_total / w_node) ** 2
@@ -505,46 +622,13 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                     impurity - (w_right / w_node * imp_right) - (w_left / w_node * imp_left)
                 )
                 if node_mode == 1:
-                    # Our squared sums run in another order than sklearn's (the node's total
-                    # excepted where its order is sklearn's): bound the difference, and where
-                    # it could flip the improvement test or a child's leaf test, replay
-                    # sklearn's order here if it is known, else count the test.
-                    e_tot = 0.0 if entry_exact else _order_err(w_node, sq_total)
-                    e_l = _order_err(w_left, sq_left)
-                    e_r = e_tot + e_l
-                    if e_r > 0.0:
-                        e_r += EPSILON * abs(sq_right)
-                    err_left = _quotient_err(e_l, w_left, sq_left, imp_left)
-                    err_right = _quotient_err(e_r, w_right, sq_right, imp_right)
-                    err_imp = (w_node / w_total) * (
-                        imp_err + w_right / w_node * err_right + w_left / w_node * err_left
-                    )
-                    if err_imp > 0.0:
-                        err_imp += (
-                            4.0
-                            * EPSILON
-                            * (w_node / w_total)
-                            * (abs(impurity) + abs(imp_right) + abs(imp_left))
-                        )
-                    # the same bounds for any sample order (a later refit reusing this node)
-                    err_left_any = err_left
-                    e_r = _order_err(w_node, sq_total) + e_l
-                    if e_r > 0.0:
-                        e_r += EPSILON * abs(sq_right)
-                    err_right_any = _quotient_err(e_r, w_right, sq_right, imp_right)
-                    sure_any = not (
-                        (w_left >= 2.0 and err_left_any > 0.0
-                         and abs(imp_left - EPSILON) <= err_left_any)
-                        or (w_right >= 2.0 and err_right_any > 0.0
-                            and abs(imp_right - EPSILON) <= err_right_any)
-                    )  # fmt: skip
-                    unsure = (
-                        (err_imp > 0.0 and abs(improvement + EPSILON) <= err_imp)
-                        or (w_left >= 2.0 and err_left > 0.0
-                            and abs(imp_left - EPSILON) <= err_left)
-                        or (w_right >= 2.0 and err_right > 0.0
-                            and abs(imp_right - EPSILON) <= err_right)
-                    )  # fmt: skip
+                    # Our squared sums run in another order than sklearn's: where the rounding
+                    # could flip the improvement test or a child's leaf test, replay sklearn's
+                    # order here if it is known, else count the test.
+                    bounds = _order_bounds(entry_exact, w_node, w_total, sq_total, impurity,
+                                           imp_err, w_left, sq_left, w_right, sq_right, imp_left,
+                                           imp_right, improvement)  # fmt: skip
+                    err_left, err_right, err_left_any, err_right_any, sure_any, unsure = bounds
                     if unsure:
                         if entry_exact and imp_err == 0.0:
                             replay_now = True
@@ -556,10 +640,7 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
                                      nsamp, nseq, ntie, feat, thr, root_sorted, stamp, RS,
                                      ties)  # fmt: skip
                             impurity = ns[parent].imp_left if is_left else ns[parent].imp_right
-                            sq_total = 0.0  # criterion.init's, in sklearn's order
-                            for q in range(start, end):
-                                yi = y[samples[q]]
-                                sq_total += (1.0 * yi) * yi
+                            _, sq_total, _ = _sums(y, samples, start, end)  # sklearn's order
                             entry_exact = True
                             n_recovered += 1
                             replay_now = True
@@ -623,47 +704,16 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
             cache[node].tie = tie_mask
             cache[node].t0 = n_ties[0]
             cache[node].tn = 0
-            if n_tie > 1 and best_pos < end and not is_leaf:
-                # every feature reaching the best: its threshold, and whether it splits the samples
-                # as the winner does (1), or mirrored (2: left and right swapped), or otherwise (0);
-                # where it comes first in a later refit, 1 and 2 keep the children's subtrees
-                kw1, kw2 = _set_key(S[best_f], start, best_pos)
-                t = n_ties[0]
-                for c in range(n_tie):
-                    fc = tie_f[c]
-                    pc = tie_p[c]
-                    ivc = S[fc]
-                    ties_f[t] = fc
-                    ties_t[t] = (
-                        np.float64(XT[fc, ivc[pc - 1]]) / 2.0 + np.float64(XT[fc, ivc[pc]]) / 2.0
-                    )
-                    same = 0
-                    if pc == best_pos:
-                        kc1, kc2 = _set_key(ivc, start, pc)
-                        if kc1 == kw1 and kc2 == kw2:
-                            same = 1
-                    elif pc - start == end - best_pos:
-                        kc1, kc2 = _set_key(ivc, start, pc)
-                        if kc1 == key1 - kw1 and kc2 == key2 - kw2:
-                            same = 2
-                    ties_same[t] = same
-                    t += 1
+            if n_tie > 1 and best_pos < end and not is_leaf:  # the features reaching the best
+                n_ties[0] = _record_ties(XT, S, tie_f, tie_p, n_tie, best_f, start, best_pos, end,
+                                         key1, key2, ties_f, ties_t, ties_same, n_ties[0])  # fmt: skip
                 cache[node].tn = n_tie
-                n_ties[0] = t
             cache[node].err = err_any
-            c_sorted = np.int64(0)
-            c_tied = np.int64(0)
-            c_known = np.int64(0)
-            if drew:
-                for j in range(ns[node].n_sorted):
-                    c_sorted |= np.int64(1) << nseq[node, j]
-                    if ntie[node, j]:
-                        c_tied |= np.int64(1) << nseq[node, j]
-                for k in range(n_known):
-                    c_known |= np.int64(1) << constant_features[k]
+            c_sorted, c_tied, c_unsorted = _sort_masks(nseq, ntie, node, ns[node].n_sorted, drew,
+                                                       constant_features, n_known, F)  # fmt: skip
             cache[node].sorted = c_sorted
             cache[node].tied = c_tied
-            cache[node].unsorted = ((np.int64(1) << F) - 1) & ~c_known & ~c_sorted
+            cache[node].unsorted = c_unsorted
             cache[node].key1 = key1
             cache[node].key2 = key2
             # reusable by a later refit: order-free, decided without sklearn's order, and (a split or
@@ -695,40 +745,12 @@ def _build(XT, y, root_sorted, has_ties, inv, seed, mode, left, right, feat, thr
         kl1 = kl2 = kr1 = kr2 = np.uint64(0)
         new_l = new_r = 1
         if keep or n_old > 0:
-            small_left = best_pos - start <= end - best_pos
-            a_, b_ = (start, best_pos) if small_left else (best_pos, end)
-            ks1, ks2 = _set_key(S[best_f], a_, b_)
-            new_s = 0
-            for q in range(a_, b_):
-                new_s += S[best_f, q] >= n_old
-            ko1, ko2, new_o = key1 - ks1, key2 - ks2, n_new - new_s
-            if small_left:
-                kl1, kl2, new_l, kr1, kr2, new_r = ks1, ks2, new_s, ko1, ko2, new_o
-            else:
-                kl1, kl2, new_l, kr1, kr2, new_r = ko1, ko2, new_o, ks1, ks2, new_s
+            kl1, kl2, new_l, kr1, kr2, new_r = _children_keys(S, best_f, start, best_pos, end,
+                                                              key1, key2, n_new, n_old)  # fmt: skip
         # push right, then left (popped first)
-        st_i[top, 0], st_i[top, 1], st_i[top, 2] = best_pos, end, depth + 1
-        st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 0, n_total
-        st_i[top, 6] = best_f
-        st_i[top, 7] = 0 if replay_now else node_mode
-        st_i[top, 8] = new_r
-        st_i[top, 9] = -1
-        st_h[top, 0] = kr1
-        st_h[top, 1] = kr2
-        st_f[top] = imp_right
-        st_e[top] = err_right
-        st_a[top] = err_right_any
-        top += 1
-        st_i[top, 0], st_i[top, 1], st_i[top, 2] = start, best_pos, depth + 1
-        st_i[top, 3], st_i[top, 4], st_i[top, 5] = node, 1, n_total
-        st_i[top, 6] = best_f
-        st_i[top, 7] = 0 if replay_now else node_mode
-        st_i[top, 8] = new_l
-        st_i[top, 9] = -1
-        st_h[top, 0] = kl1
-        st_h[top, 1] = kl2
-        st_f[top] = imp_left
-        st_e[top] = err_left
-        st_a[top] = err_left_any
-        top += 1
+        c_mode = 0 if replay_now else node_mode
+        top = _push(st_i, st_f, st_e, st_a, st_h, top, best_pos, end, depth + 1, node, 0, n_total,
+                    best_f, c_mode, new_r, -1, kr1, kr2, imp_right, err_right, err_right_any)  # fmt: skip
+        top = _push(st_i, st_f, st_e, st_a, st_h, top, start, best_pos, depth + 1, node, 1, n_total,
+                    best_f, c_mode, new_l, -1, kl1, kl2, imp_left, err_left, err_left_any)  # fmt: skip
     return node_count, max_depth, n_uncertain, n_replayed, n_recovered, n_reused, n_ties[0]
