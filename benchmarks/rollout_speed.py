@@ -305,7 +305,7 @@ def reference_rollout(packed, obs_hist, act_hist, plans, term_target: int):
 
 def current_rollout(packed, obs_hist, act_hist, plans, term_target: int):
     D = obs_hist.shape[2]
-    return trees.rollout(packed, obs_hist, act_hist, plans, False, D, term_target)
+    return trees.rollout(packed, obs_hist, act_hist, plans, False, D, term_target)[:3]
 
 
 def main(argv=None) -> int:

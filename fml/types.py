@@ -84,12 +84,16 @@ class History:
 class Rollout:
     """The result of ``ForwardModel.rollout``.
 
-    ``states (pop, horizon, obs_dim)``, ``rewards (pop, horizon)``, ``terminated (pop, horizon)``.
+    ``states (pop, horizon, obs_dim)``, ``rewards (pop, horizon)``, ``terminated (pop, horizon)``;
+    ``disagreement (pop, horizon)`` where the model was asked for it and can say (an ensemble:
+    how far its members' predictions of each step spread, in units of each state dimension's
+    spread in the data, averaged over dimensions), else ``None``.
     """
 
     states: np.ndarray
     rewards: np.ndarray
     terminated: np.ndarray
+    disagreement: np.ndarray | None = None
 
 
 @runtime_checkable

@@ -105,8 +105,9 @@ def test_parallel_rollout_equals_serial():
     hist = agent.history().repeat(37)
     serial = trees.rollout(packed, hist.obs, hist.act, plans, False, 3, -1, threads=1)
     parallel = trees.rollout(packed, hist.obs, hist.act, plans, False, 3, -1, threads=2)
-    for s, p in zip(serial, parallel, strict=True):
+    for s, p in zip(serial[:3], parallel[:3], strict=True):
         np.testing.assert_array_equal(s, p)
+    assert serial[3] is None and parallel[3] is None
 
 
 def test_grown_trees_pack_as_their_estimators_do():

@@ -288,17 +288,20 @@ class DecomposedForwardModel:
         cols = [np.asarray(e.predict(X), dtype=np.float64) for e in self.estimators]
         return np.stack(cols, axis=1)
 
-    def rollout(self, history: History, actions: np.ndarray) -> Rollout:
+    def rollout(self, history: History, actions: np.ndarray, disagreement: bool = False) -> Rollout:
         """Predict ``actions (pop, H, A)`` forward from ``history`` (batch 1 or pop).
 
-        Returns states ``(pop, H, D)``, rewards ``(pop, H)``, terminated ``(pop, H)``.
+        Returns states ``(pop, H, D)``, rewards ``(pop, H)``, terminated ``(pop, H)``, and with
+        ``disagreement`` the members' disagreement ``(pop, H)`` along each rollout (see
+        :func:`fml.models.trees.rollout`; scaled by :meth:`disagreement_scale`; zeros for a
+        model of single trees). Asking for it changes nothing else.
         """
         actions = np.asarray(actions, dtype=np.float64)
         pop, H, _ = actions.shape
         hist = history.repeat(pop)
         term_target = self.obs_dim + 1 if self.learned_termination else -1
         if self.packed is not None:
-            s, r, t = trees.rollout(
+            s, r, t, u = trees.rollout(
                 self.packed,
                 hist.obs,
                 hist.act,
@@ -307,13 +310,44 @@ class DecomposedForwardModel:
                 reward_target=self.obs_dim,
                 term_target=term_target,
                 threads=self.config.rollout_threads,
+                scale=self.disagreement_scale() if disagreement else None,
             )
-            return Rollout(s, r, t)
-        return self._rollout_predict(hist, actions)
+            return Rollout(s, r, t, u)
+        return self._rollout_predict(hist, actions, disagreement)
 
-    def _rollout_predict(self, hist: History, actions: np.ndarray) -> Rollout:
+    def disagreement_scale(self) -> np.ndarray:
+        """``(obs_dim,)``: each state target's standard deviation over the rows fitted on (1
+        where it is constant): the unit in which members' disagreement is measured."""
+        if not self.is_fitted:
+            raise RuntimeError("the model is not fitted yet")
+        cached = getattr(self, "_scale", None)
+        if cached is not None and cached[0] == self.fitted_on:
+            return cached[1]
+        sd = self._Y[: self.fitted_on, : self.obs_dim].std(axis=0)
+        sd = np.where(sd > 0, sd, 1.0)
+        self._scale = (self.fitted_on, sd)
+        return sd
+
+    def _members_spread(self, X: np.ndarray) -> np.ndarray:
+        """``(batch,)`` the members' disagreement at inputs ``X`` (estimator path): per state
+        target the standard deviation of its members' predictions, over its scale, averaged."""
+        scale = self.disagreement_scale()
+        total = np.zeros(X.shape[0])
+        for j in range(self.obs_dim):
+            members = trees.tree_list(self.estimators[j])
+            if members is None or len(members) < 2:
+                continue
+            P = np.stack([np.asarray(t.predict(X.astype(np.float32)), np.float64)
+                          for t in members])  # fmt: skip
+            total += P.std(axis=0) / scale[j]
+        return total / self.obs_dim
+
+    def _rollout_predict(
+        self, hist: History, actions: np.ndarray, disagreement: bool = False
+    ) -> Rollout:
         """The original's way: one ``predict`` per regressor per horizon step."""
         pop, H, _ = actions.shape
+        spread = np.zeros((pop, H)) if disagreement else None
         D, m = self.obs_dim, self.memory
         obs = hist.obs.astype(np.float64).copy()
         act = np.concatenate([hist.act, np.zeros((pop, 1, self.act_dim))], axis=1)
@@ -325,6 +359,8 @@ class DecomposedForwardModel:
             act[:, m - 1] = actions[:, h]
             X = np.concatenate([obs.reshape(pop, -1), act.reshape(pop, -1)], axis=1)
             out = self.predict_targets(X)
+            if spread is not None:
+                spread[:, h] = np.where(done, 0.0, self._members_spread(X))
             nxt = out[:, :D] if self.config.target == "absolute" else obs[:, m - 1] + out[:, :D]
             r = out[:, D]
             t = out[:, D + 1] > 0.5 if self.learned_termination else np.zeros(pop, dtype=bool)
@@ -335,4 +371,4 @@ class DecomposedForwardModel:
             act = np.concatenate([act[:, 1:], act[:, -1:]], axis=1)
             states[:, h], rewards[:, h], term[:, h] = nxt, r, t
             done = t
-        return Rollout(states, rewards, term)
+        return Rollout(states, rewards, term, spread)

@@ -184,39 +184,75 @@ _U = numba.uint64
 _FEATURE_MASK = (1 << FEATURE_BITS) - 1
 
 
+@numba.njit(cache=True, inline="always")
+def _walk(xT, nb, root, levels, nodes, node):
+    """Walk the first ``nb`` columns of ``xT (n_features, LANES)`` from the root of the tree at
+    ``root`` down ``levels`` levels (its depth); ``node[b]`` ends at lane ``b``'s leaf.
+
+    Each step is arithmetic (see :data:`NODE`): a conditional ``right if x > t else left``
+    compiles to a branch that the data decides, mispredicted about half the time. Indices are
+    unsigned, so numba emits no negative-index wraparound."""
+    for b in range(nb):
+        node[b] = 0  # (index within the tree)
+    for _ in range(levels):
+        moved = 0
+        for b in range(nb):
+            nd = node[b]
+            rec = nodes[_U(root + nd)]
+            link = np.int64(rec.link)
+            # sklearn: left when float32(x) <= threshold (in float64; see NODE)
+            go = np.int64(xT[_U(link & _FEATURE_MASK), _U(b)] > rec.threshold)
+            nxt = (link >> FEATURE_BITS) + go
+            moved |= nxt ^ nd
+            node[b] = nxt
+        if moved == 0:  # every lane sits at a leaf
+            break
+
+
 @numba.njit(cache=True)
 def _block_target(xT, nb, j, nodes, value, tree_start, depth, target_start, node, out):
-    """Target ``j`` for the first ``nb`` columns of ``xT (n_features, LANES)`` into ``out``.
-
-    Each step of a walk is arithmetic (see :data:`NODE`): a conditional ``right if x > t else
-    left`` compiles to a branch that the data decides, mispredicted about half the time. Indices
-    are unsigned, so numba emits no negative-index wraparound."""
+    """Target ``j`` for the first ``nb`` columns of ``xT (n_features, LANES)`` into ``out``: the
+    mean of its trees' predictions, summed in order, as sklearn's forests take it."""
     t0 = target_start[j]
     t1 = target_start[j + 1]
     for b in range(nb):
         out[b] = 0.0
     for k in range(t0, t1):
         root = tree_start[k]
-        for b in range(nb):
-            node[b] = 0  # (index within the tree)
-        for _ in range(depth[k]):
-            moved = 0
-            for b in range(nb):
-                nd = node[b]
-                rec = nodes[_U(root + nd)]
-                link = np.int64(rec.link)
-                # sklearn: left when float32(x) <= threshold (in float64; see NODE)
-                go = np.int64(xT[_U(link & _FEATURE_MASK), _U(b)] > rec.threshold)
-                nxt = (link >> FEATURE_BITS) + go
-                moved |= nxt ^ nd
-                node[b] = nxt
-            if moved == 0:  # every lane sits at a leaf
-                break
+        _walk(xT, nb, root, depth[k], nodes, node)
         for b in range(nb):
             out[b] += value[_U(root + node[b])]
     if t1 - t0 > 1:
         for b in range(nb):
             out[b] /= t1 - t0
+
+
+@numba.njit(cache=True)
+def _block_target_spread(xT, nb, j, nodes, value, tree_start, depth, target_start, node, out,
+                         spread):  # fmt: skip
+    """:func:`_block_target` (the same ``out``, bit for bit), and in ``spread`` the standard
+    deviation of the trees' predictions around it (0 for a single tree): the ensemble's
+    disagreement on target ``j``."""
+    t0 = target_start[j]
+    t1 = target_start[j + 1]
+    for b in range(nb):
+        out[b] = 0.0
+        spread[b] = 0.0
+    for k in range(t0, t1):
+        root = tree_start[k]
+        _walk(xT, nb, root, depth[k], nodes, node)
+        for b in range(nb):
+            v = value[_U(root + node[b])]
+            out[b] += v
+            spread[b] += v * v
+    m = t1 - t0
+    if m > 1:
+        for b in range(nb):
+            out[b] /= m
+            spread[b] = np.sqrt(max(spread[b] / m - out[b] * out[b], 0.0))
+    else:
+        for b in range(nb):
+            spread[b] = 0.0
 
 
 @numba.njit(cache=True)
@@ -266,6 +302,9 @@ def _rollout_block(
     states,  # out (pop, H, D)
     rewards,  # out (pop, H)
     terminated,  # out (pop, H) bool
+    scale,  # (D,) float64: per-dimension scale of the disagreement
+    spread,  # out (pop, H) float64: the disagreement, if want_spread
+    want_spread,  # bool
 ):
     pop, m, D = obs_hist.shape
     H = plans.shape[1]
@@ -279,6 +318,8 @@ def _rollout_block(
     o = np.empty((LANES, m, D), dtype=np.float64)
     a = np.empty((LANES, m, A), dtype=np.float64)
     done = np.zeros(LANES, dtype=np.bool_)
+    sd = np.empty(LANES, dtype=np.float64)
+    dis = np.zeros(LANES, dtype=np.float64)
     nb = min(LANES, pop - p0)
     for b in range(nb):
         done[b] = False
@@ -317,9 +358,17 @@ def _rollout_block(
                         o[b, i, d] = o[b, i + 1, d]
                     for k in range(A):
                         a[b, i, k] = a[b, i + 1, k]
+        for b in range(nb):
+            dis[b] = 0.0
         for d in range(D):
-            _block_target(x32, nb, d, nodes, value, tree_start,
-                          depth, target_start, node, col)  # fmt: skip
+            if want_spread:  # the members' spread, in units of the dimension's scale
+                _block_target_spread(x32, nb, d, nodes, value, tree_start, depth, target_start,
+                                     node, col, sd)  # fmt: skip
+                for b in range(nb):
+                    dis[b] += sd[b] / scale[d]
+            else:
+                _block_target(x32, nb, d, nodes, value, tree_start,
+                              depth, target_start, node, col)  # fmt: skip
             for b in range(nb):
                 if not done[b]:
                     if absolute:
@@ -328,6 +377,8 @@ def _rollout_block(
                         o[b, m - 1, d] = o[b, m - 1, d] + col[b]
                 states[p0 + b, h, d] = o[b, m - 1, d]
         for b in range(nb):
+            if want_spread:  # mean over the dimensions; none once the plan has ended
+                spread[p0 + b, h] = 0.0 if done[b] else dis[b] / D
             if done[b]:  # absorbing: the terminal state stays, no reward
                 rewards[p0 + b, h] = 0.0
                 terminated[p0 + b, h] = True
@@ -341,22 +392,23 @@ def _rollout_block(
 @numba.njit(cache=True)
 def _rollout_serial(obs_hist, act_hist, plans, nodes, value, tree_start,
                     depth, target_start, absolute, reward_target, term_target, states, rewards,
-                    terminated):  # fmt: skip
+                    terminated, scale, spread, want_spread):  # fmt: skip
     for p0 in range(0, plans.shape[0], LANES):
         _rollout_block(p0, obs_hist, act_hist, plans, nodes, value,
                        tree_start, depth, target_start, absolute, reward_target, term_target,
-                       states, rewards, terminated)  # fmt: skip
+                       states, rewards, terminated, scale, spread, want_spread)  # fmt: skip
 
 
 @numba.njit(cache=True, parallel=True)
 def _rollout_parallel(obs_hist, act_hist, plans, nodes, value, tree_start,
                       depth, target_start, absolute, reward_target, term_target, states, rewards,
-                      terminated):  # fmt: skip
+                      terminated, scale, spread, want_spread):  # fmt: skip
     n_blocks = (plans.shape[0] + LANES - 1) // LANES
     for blk in numba.prange(n_blocks):
         _rollout_block(blk * LANES, obs_hist, act_hist, plans, nodes,
                        value, tree_start, depth, target_start, absolute, reward_target,
-                       term_target, states, rewards, terminated)  # fmt: skip
+                       term_target, states, rewards, terminated, scale, spread,
+                       want_spread)  # fmt: skip
 
 
 def rollout(
@@ -368,8 +420,16 @@ def rollout(
     reward_target: int,
     term_target: int,
     threads: int = 1,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Fused rollout: ``states (pop, H, D)``, ``rewards (pop, H)``, ``terminated (pop, H)``.
+    scale: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """Fused rollout: ``states (pop, H, D)``, ``rewards (pop, H)``, ``terminated (pop, H)``,
+    and with ``scale (D,)`` the ensemble's disagreement ``(pop, H)`` (else ``None``).
+
+    The disagreement at a step is the mean over state dimensions ``d`` of the standard deviation
+    of the members' predictions for ``d`` (the trees of its target, around their mean), divided
+    by ``scale[d]``; 0 after a predicted end, and 0 for single trees. It is measured where the
+    rollout goes (the members' mean), so it grows along the horizon as the inputs leave the data.
+    Asking for it changes no state, reward or termination.
 
     ``threads > 1`` spreads blocks of plans over that many threads (0: numba's default, all
     cores); each plan's arithmetic is the same either way, so results are identical.
@@ -379,6 +439,14 @@ def rollout(
     states = np.empty((pop, H, D), dtype=np.float64)
     rewards = np.empty((pop, H), dtype=np.float64)
     term = np.zeros((pop, H), dtype=np.bool_)
+    want = scale is not None
+    if want:
+        scale = np.ascontiguousarray(scale, dtype=np.float64)
+        if scale.shape != (D,) or not np.all(scale > 0):
+            raise ValueError(f"scale must be ({D},) and positive, got {scale!r}")
+    else:
+        scale = np.ones(D)
+    spread = np.zeros((pop, H) if want else (0, 0), dtype=np.float64)
     if threads == 1:
         kernel = _rollout_serial
     else:
@@ -396,5 +464,8 @@ def rollout(
         states,
         rewards,
         term,
+        scale,
+        spread,
+        want,
     )
-    return states, rewards, term
+    return states, rewards, term, (spread if want else None)
