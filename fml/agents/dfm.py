@@ -24,9 +24,11 @@ import numpy as np
 
 from fml.agents.base import StepAgent
 from fml.models import DecomposedForwardModel, ModelConfig
+from fml.models.regressors import ENSEMBLE_REGRESSORS
+from fml.models.shaped import ShapedModel, Shaping
 from fml.models.simulator import SimulatorModel
 from fml.planners import PLANNERS
-from fml.settings import ConfigError, apply_overrides, unknown_key_error
+from fml.settings import ConfigError, added, apply_overrides, unknown_key_error
 from fml.types import History, Plan
 
 
@@ -47,6 +49,20 @@ class DFMConfig:
     """For ``refit="growing"``: refit once the new rows reach this fraction of all rows."""
     refit_on_episode_end: bool = True
     """Also refit at every episode end (the original did)."""
+    pessimism: float = added(0.0)
+    """Subtract this times the model's disagreement from each predicted reward (beyond the
+    paper; needs an ensemble regressor, ``extra_trees`` or ``forest``: :mod:`fml.models.shaped`).
+    0: the paper's pure predicted reward."""
+    optimism: float = added(0.0)
+    """While training, add this times the disagreement to each predicted reward (exploration),
+    decaying with the data (``optimism_halflife``); never when acting for evaluation. Ensemble
+    regressors only."""
+    optimism_halflife: int = added(10_000)
+    """Rows of data at which the exploration bonus has fallen to half: ``optimism / (1 + n /
+    optimism_halflife)``."""
+    max_disagreement: float = added(float("inf"))
+    """Adaptive horizon: a plan's predicted rewards stop counting once its summed disagreement
+    exceeds this (inf: the whole horizon). Ensemble regressors only."""
     model: ModelConfig = field(default_factory=ModelConfig)
     """The forward model's hyperparameters (set its fields by name, e.g. ``memory=3``)."""
     planner_config: Any = None
@@ -57,6 +73,19 @@ class DFMConfig:
             raise ValueError(f"refit_interval must be >= 1, got {self.refit_interval}")
         if self.refit_growth < 0:
             raise ValueError(f"refit_growth must be >= 0, got {self.refit_growth}")
+        if self.optimism_halflife < 1:
+            raise ValueError(f"optimism_halflife must be >= 1, got {self.optimism_halflife}")
+        for key in ("pessimism", "optimism", "max_disagreement"):
+            if not getattr(self, key) >= 0:
+                raise ValueError(f"{key} must be >= 0, got {getattr(self, key)}")
+        shaping = self.shaping(training=True)
+        if shaping.active and self.model.regressor not in ENSEMBLE_REGRESSORS:
+            used = [k for k in ("pessimism", "optimism", "max_disagreement")
+                    if getattr(self, k) != getattr(DFMConfig, k)]  # fmt: skip
+            raise ValueError(
+                f"{used[0]} needs an ensemble regressor ({', '.join(ENSEMBLE_REGRESSORS)}) to "
+                f"measure disagreement; regressor is {self.model.regressor!r}"
+            )
         entry = PLANNERS.get(self.planner)
         if self.planner_config is None:
             object.__setattr__(self, "planner_config", entry.config_cls())
@@ -65,6 +94,10 @@ class DFMConfig:
                 f"planner_config is a {type(self.planner_config).__name__}, "
                 f"planner {self.planner!r} needs {entry.config_cls.__name__}"
             )
+
+    def shaping(self, training: bool) -> Shaping:
+        """How disagreement shapes the rewards planned on (the bonus only ``training``)."""
+        return Shaping(self.pessimism, self.optimism if training else 0.0, self.max_disagreement)
 
 
 _AGENT_KEYS = [
@@ -116,9 +149,13 @@ class ForwardModelAgent(StepAgent):
         self.config = config or DFMConfig()
         m = self.config.model.memory
         self.model = DecomposedForwardModel(self.obs_dim, self.spec.act_dim, self.config.model, rng)
-        self.world: DecomposedForwardModel | SimulatorModel = self.model
+        self.world: Any = self.model
         if self.config.world == "simulator":
             self.world = SimulatorModel(env.spec.id if env.spec else "")
+        self.eval_world: Any = self.world  # what policy() plans on (no exploration bonus)
+        if self.config.shaping(training=True).active and self.config.world == "learned":
+            self.world = ShapedModel(self.model, self.config.shaping(True), self._bonus_scale)
+            self.eval_world = ShapedModel(self.model, self.config.shaping(False))
         self.planner = PLANNERS.get(self.config.planner).factory(
             self.spec, self.config.planner_config
         )
@@ -153,6 +190,10 @@ class ForwardModelAgent(StepAgent):
         self.last_plan, self.last_history = plan, hist
         return np.asarray(plan.actions[0], dtype=np.float64)
 
+    def _bonus_scale(self) -> float:
+        """The exploration bonus's decay with the data: ``1 / (1 + n / optimism_halflife)``."""
+        return 1.0 / (1.0 + self.model.n / self.config.optimism_halflife)
+
     def new_extra(self):
         """A fresh planner of this agent's kind (its own warm start) for one environment."""
         return PLANNERS.get(self.config.planner).factory(self.spec, self.config.planner_config)
@@ -160,9 +201,9 @@ class ForwardModelAgent(StepAgent):
     def policy(self, obs, window, extra, rng, deterministic) -> np.ndarray:
         """Plan from ``window`` with this environment's planner and the acting generator; the
         model is read, never changed (random actions before its first fit)."""
-        if not self.world.is_fitted:
+        if not self.eval_world.is_fitted:
             return self.spec.sample(rng, ())
-        return np.asarray(extra.plan(self.world, window, rng).actions[0], dtype=np.float64)
+        return np.asarray(extra.plan(self.eval_world, window, rng).actions[0], dtype=np.float64)
 
     def observe(self, obs, action, reward, next_obs, terminated, truncated) -> None:
         ended = terminated or truncated
@@ -188,12 +229,16 @@ class ForwardModelAgent(StepAgent):
         return self._since_fit >= interval
 
     def timings(self) -> dict[str, float]:
-        return {
+        out = {
             "plan": self.plan_seconds,
             "fit": self.model.fit_seconds,
             "fits": float(self.model.n_fits),
             "decisions": float(self.decisions),
         }
+        if isinstance(self.world, ShapedModel):  # the mean horizon used by the plans scored
+            h = self.world.horizons
+            out["horizon_used"] = h["sum"] / max(h["n"], 1)
+        return out
 
 
 def check_for_env(config: DFMConfig, env: gym.Env) -> None:

@@ -104,6 +104,10 @@ REGRESSORS.register(
 )
 
 
+ENSEMBLE_REGRESSORS = ("extra_trees", "forest")
+"""Regressors made of several members (trees) whose disagreement a rollout can measure."""
+
+
 def make_regressor(name: str, params: Mapping[str, Any] | None, random_state: int):
     """An unfitted estimator of registered regressor ``name``."""
     return REGRESSORS.get(name).factory(dict(params or {}), int(random_state))

@@ -1,0 +1,100 @@
+"""Disagreement-shaped planning (``fml.models.shaped``, the DFM agent's pessimism, optimism and
+adaptive horizon): the shaping arithmetic, the agent's options and their errors, and the
+faithful agent untouched."""
+
+import numpy as np
+import pytest
+
+from fml.agents import make_agent
+from fml.envs import make_env
+from fml.models.shaped import ShapedModel, Shaping, shape
+from fml.settings import ConfigError
+from fml.types import Rollout
+
+
+def _roll(rewards, u):
+    r = np.asarray(rewards, float)
+    return Rollout(np.zeros(r.shape + (1,)), r, np.zeros(r.shape, bool), np.asarray(u, float))
+
+
+def test_shape_penalises_rewards_bonus_adds_and_horizon_cuts():
+    roll = _roll([[1.0, 1.0, 1.0, 1.0], [2.0, 2.0, 2.0, 2.0]], [[0.1, 0.2, 0.3, 0.4], [1.0] * 4])
+    out, used = shape(roll, Shaping(penalty=2.0))
+    np.testing.assert_allclose(out.rewards, [[0.8, 0.6, 0.4, 0.2], [0.0] * 4])
+    assert used.tolist() == [4, 4]
+    out, _ = shape(roll, Shaping(penalty=1.0, bonus=3.0))
+    np.testing.assert_allclose(out.rewards, roll.rewards + 2.0 * roll.disagreement)
+    # summed disagreement 0.1, 0.3, 0.6, 1.0 and 1, 2, 3, 4: cut before the first above 0.5
+    # (the first step always counts); past the cut, the last trusted step's reward
+    roll = _roll([[1.0, 2.0, 3.0, 4.0], [-2.0, -3.0, -4.0, -5.0]], roll.disagreement)
+    out, used = shape(roll, Shaping(max_disagreement=0.5))
+    assert used.tolist() == [2, 1]
+    np.testing.assert_allclose(out.rewards, [[1.0, 2.0, 2.0, 2.0], [-2.0] * 4])
+    out, used = shape(roll, Shaping(penalty=1.0, max_disagreement=0.5))
+    np.testing.assert_allclose(out.rewards, [[0.9, 1.8, 1.8, 1.8], [-3.0] * 4])
+    np.testing.assert_array_equal(out.states, roll.states)
+    with pytest.raises(ValueError, match="disagreement"):
+        shape(Rollout(roll.states, roll.rewards, roll.terminated), Shaping(penalty=1.0))
+    with pytest.raises(ValueError, match="bonus"):
+        Shaping(bonus=-1.0)
+    assert not Shaping().active and Shaping(max_disagreement=3.0).active
+
+
+def _agent(params, steps=300, seed=0):
+    env = make_env("Pendulum-v1", seed=seed)
+    agent = make_agent("dfm", env, seed, {"population": 12, "horizon": 6, **params})
+    env.reset(seed=seed)
+    agent.learn(steps)
+    return agent
+
+
+ENSEMBLE = {"regressor": "extra_trees", "regressor_params": {"n_estimators": 4}}
+
+
+def test_pessimism_changes_what_the_planner_sees_and_counts_horizons():
+    agent = _agent({**ENSEMBLE, "pessimism": 5.0, "max_disagreement": 2.0})
+    assert isinstance(agent.world, ShapedModel) and isinstance(agent.eval_world, ShapedModel)
+    hist = agent.history()
+    plans = agent.spec.sample(np.random.default_rng(0), (8, 6))
+    raw = agent.model.rollout(hist, plans, disagreement=True)
+    seen = agent.world.rollout(hist, plans)
+    want, _ = shape(raw, agent.config.shaping(training=True))
+    np.testing.assert_array_equal(seen.rewards, want.rewards)
+    np.testing.assert_array_equal(seen.states, raw.states)
+    assert (seen.rewards != raw.rewards).any()
+    t = agent.timings()
+    assert 0 < t["horizon_used"] <= 6
+
+
+def test_exploration_bonus_decays_with_the_data_and_stays_out_of_evaluation():
+    agent = _agent({**ENSEMBLE, "optimism": 4.0, "optimism_halflife": 100}, steps=250)
+    assert agent._bonus_scale() == pytest.approx(1 / (1 + agent.model.n / 100))
+    assert agent.world.shaping.bonus == 4.0 and agent.eval_world.shaping.bonus == 0.0
+    hist = agent.history()
+    plans = agent.spec.sample(np.random.default_rng(1), (8, 6))
+    raw = agent.model.rollout(hist, plans, disagreement=True)
+    seen = agent.world.rollout(hist, plans)
+    bonus = 4.0 * agent._bonus_scale()
+    np.testing.assert_allclose(seen.rewards, raw.rewards + bonus * raw.disagreement)
+    np.testing.assert_array_equal(agent.eval_world.rollout(hist, plans).rewards, raw.rewards)
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"pessimism": 1.0}, "pessimism needs an ensemble"),
+    ({"max_disagreement": 3.0}, "max_disagreement needs an ensemble"),
+    ({**ENSEMBLE, "optimism": -1.0}, "optimism must be >= 0"),
+    ({**ENSEMBLE, "optimism_halflife": 0}, "optimism_halflife"),
+])  # fmt: skip
+def test_shaping_options_fail_clearly_before_any_compute(params, match):
+    env = make_env("Pendulum-v1", seed=0)
+    with pytest.raises((ConfigError, ValueError), match=match):
+        make_agent("dfm", env, 0, params)
+
+
+def test_shaped_runs_repeat_and_the_faithful_agent_is_untouched():
+    a = _agent({**ENSEMBLE, "pessimism": 1.0, "optimism": 1.0}, steps=260, seed=3)
+    b = _agent({**ENSEMBLE, "pessimism": 1.0, "optimism": 1.0}, steps=260, seed=3)
+    np.testing.assert_array_equal(a.model.Y, b.model.Y)  # same transitions, run twice
+    plain = _agent({}, steps=200)
+    assert plain.world is plain.model and plain.eval_world is plain.model
+    assert "horizon_used" not in plain.timings()
