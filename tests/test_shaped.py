@@ -98,3 +98,57 @@ def test_shaped_runs_repeat_and_the_faithful_agent_is_untouched():
     plain = _agent({}, steps=200)
     assert plain.world is plain.model and plain.eval_world is plain.model
     assert "horizon_used" not in plain.timings()
+
+
+def test_fitted_value_iterates_towards_the_discounted_return():
+    from fml.models.value import FittedValue, ValueConfig
+
+    rng = np.random.default_rng(0)
+    v = FittedValue(2, ValueConfig(discount=0.5, members=3), seed=1)
+    assert not v.is_fitted and v.predict(np.zeros((3, 2))).tolist() == [0.0] * 3
+    # reward 1 everywhere; states in a disc never end, states near (5, 0) always do
+    S = rng.uniform(-1, 1, size=(2000, 2))
+    ends = np.array([5.0, 0.0]) + rng.uniform(-0.2, 0.2, size=(500, 2))
+    for i in range(len(S) - 1):
+        v.add(S[i], 1.0, S[i + 1], False)
+    for e in ends:
+        v.add(e, 1.0, S[0], True)
+    for k in range(1, 5):
+        v.fit()
+        inside = v.predict(np.array([[0.0, 0.0], [0.5, -0.5]]))
+        np.testing.assert_allclose(inside, 2 * (1 - 0.5**k), rtol=1e-12)  # 1 + 0.5 + ...
+        np.testing.assert_allclose(v.predict(np.array([[5.0, 0.1]])), 1.0)  # an end: r alone
+    with pytest.raises(RuntimeError):
+        FittedValue(2, ValueConfig(), 0).fit()
+
+
+def test_add_value_scores_the_state_reached_unless_the_plan_ended():
+    from fml.models.shaped import add_value
+
+    class V:
+        def predict(self, s):
+            return s[:, 0] * 10.0
+
+    states = np.arange(2 * 3, dtype=float).reshape(2, 3, 1)  # plan 0: 0,1,2; plan 1: 3,4,5
+    roll = Rollout(states, np.ones((2, 3)), np.array([[False] * 3, [False, True, True]]))
+    out = add_value(roll, np.array([3, 2]), V(), 0.5)
+    np.testing.assert_allclose(out.rewards, [[1, 1, 1 + 0.5 * 20], [1, 1, 1]])  # plan 1 ended
+    out = add_value(roll, np.array([1, 1]), V(), 0.5)
+    np.testing.assert_allclose(out.rewards[:, 0], [1 + 0.5 * 0, 1 + 0.5 * 30])
+
+
+def test_agent_with_a_value_fits_it_and_plans_with_it():
+    a = _agent({"value": "fitted", "value_interval": 100, "value_members": 3}, steps=300, seed=2)
+    assert a.value is not None and a.value.iterations == 3
+    assert isinstance(a.world, ShapedModel) and a.world.value is a.value
+    assert a.world.discount == a.config.planner_config.discount
+    hist = a.history()
+    plans = a.spec.sample(np.random.default_rng(5), (6, 6))
+    raw = a.model.rollout(hist, plans)
+    seen = a.world.rollout(hist, plans)
+    extra = a.config.planner_config.discount * a.value.predict(raw.states[:, -1])
+    np.testing.assert_allclose(seen.rewards[:, -1], raw.rewards[:, -1] + extra)
+    t = a.timings()
+    assert t["value_fit"] > 0 and t["horizon_used"] == 6
+    b = _agent({"value": "fitted", "value_interval": 100, "value_members": 3}, steps=300, seed=2)
+    np.testing.assert_array_equal(a.model.Y, b.model.Y)

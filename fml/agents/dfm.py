@@ -27,6 +27,7 @@ from fml.models import DecomposedForwardModel, ModelConfig
 from fml.models.regressors import ENSEMBLE_REGRESSORS
 from fml.models.shaped import ShapedModel, Shaping
 from fml.models.simulator import SimulatorModel
+from fml.models.value import FittedValue, ValueConfig
 from fml.planners import PLANNERS
 from fml.settings import ConfigError, added, apply_overrides, unknown_key_error
 from fml.types import History, Plan
@@ -63,6 +64,14 @@ class DFMConfig:
     max_disagreement: float = added(float("inf"))
     """Adaptive horizon: a plan's predicted rewards stop counting once its summed disagreement
     exceeds this (inf: the whole horizon). Ensemble regressors only."""
+    value: Literal["none", "fitted"] = added("none")
+    """A learned value at each plan's horizon end: ``fitted`` (fitted value iteration with extra
+    trees on the agent's transitions, :mod:`fml.models.value`, at the planner's discount), or
+    ``none`` (the paper: predicted rewards only)."""
+    value_interval: int = added(2000)
+    """Steps between value refits (one fitted-value iteration each)."""
+    value_members: int = added(20)
+    """Extra trees in the value's ensemble."""
     model: ModelConfig = field(default_factory=ModelConfig)
     """The forward model's hyperparameters (set its fields by name, e.g. ``memory=3``)."""
     planner_config: Any = None
@@ -73,6 +82,10 @@ class DFMConfig:
             raise ValueError(f"refit_interval must be >= 1, got {self.refit_interval}")
         if self.refit_growth < 0:
             raise ValueError(f"refit_growth must be >= 0, got {self.refit_growth}")
+        if self.value not in ("none", "fitted"):
+            raise ValueError(f"value must be 'none' or 'fitted', got {self.value!r}")
+        if self.value_interval < 1 or self.value_members < 1:
+            raise ValueError("value_interval and value_members must be >= 1")
         if self.optimism_halflife < 1:
             raise ValueError(f"optimism_halflife must be >= 1, got {self.optimism_halflife}")
         for key in ("pessimism", "optimism", "max_disagreement"):
@@ -153,9 +166,17 @@ class ForwardModelAgent(StepAgent):
         if self.config.world == "simulator":
             self.world = SimulatorModel(env.spec.id if env.spec else "")
         self.eval_world: Any = self.world  # what policy() plans on (no exploration bonus)
-        if self.config.shaping(training=True).active and self.config.world == "learned":
-            self.world = ShapedModel(self.model, self.config.shaping(True), self._bonus_scale)
-            self.eval_world = ShapedModel(self.model, self.config.shaping(False))
+        c = self.config
+        self.value: FittedValue | None = None
+        if c.value == "fitted":
+            discount = float(c.planner_config.discount)
+            self.value = FittedValue(self.obs_dim, ValueConfig(discount, c.value_members),
+                                     int(rng.integers(0, 2**31 - 1)))  # fmt: skip
+        if (c.shaping(training=True).active or self.value is not None) and c.world == "learned":
+            d = float(c.planner_config.discount)
+            self.world = ShapedModel(self.model, c.shaping(True), self._bonus_scale, self.value, d)
+            self.eval_world = ShapedModel(self.model, c.shaping(False), None, self.value, d)
+        self._since_value = 0
         self.planner = PLANNERS.get(self.config.planner).factory(
             self.spec, self.config.planner_config
         )
@@ -216,6 +237,12 @@ class ForwardModelAgent(StepAgent):
         if self._refit_due(ended):
             self.model.fit()
             self._since_fit = 0
+        if self.value is not None:
+            self.value.add(obs, reward, next_obs, terminated)
+            self._since_value += 1
+            if self._since_value >= self.config.value_interval:
+                self.value.fit()
+                self._since_value = 0
 
     def _refit_due(self, ended: bool) -> bool:
         c = self.config
@@ -238,6 +265,8 @@ class ForwardModelAgent(StepAgent):
         if isinstance(self.world, ShapedModel):  # the mean horizon used by the plans scored
             h = self.world.horizons
             out["horizon_used"] = h["sum"] / max(h["n"], 1)
+        if self.value is not None:
+            out["value_fit"] = self.value.fit_seconds
         return out
 
 

@@ -14,6 +14,11 @@ spreads in units of the data's spread, averaged):
   each step is scored with the last trusted step's reward, a value-free estimate of the tail.
   (Zeros instead would reward plans for leaving the data where rewards are negative, as on
   Pendulum.) The horizons used are counted (:attr:`ShapedModel.horizons`).
+
+With a learned value (:class:`~fml.models.value.FittedValue`), a plan's tail is the value
+instead: its score becomes ``sum_{h<k} discount**h r_h + discount**k V(s_k)``, ``k`` the
+horizon used and ``s_k`` the state reached, nothing after a predicted end (TD-MPC's short
+horizon with a value at its end).
 """
 
 from __future__ import annotations
@@ -49,10 +54,11 @@ class Shaping:
         return self.penalty > 0 or self.bonus > 0 or np.isfinite(self.max_disagreement)
 
 
-def shape(roll: Rollout, shaping: Shaping) -> tuple[Rollout, np.ndarray]:
+def shape(roll: Rollout, shaping: Shaping, tail: str = "last") -> tuple[Rollout, np.ndarray]:
     """The rollout with shaped rewards (:class:`Shaping`), and each plan's horizon used
     ``(pop,)`` (the steps whose own rewards count, at least 1). ``roll.disagreement`` must be
-    given."""
+    given. ``tail``: what the steps past a cut score: ``"last"`` the last trusted reward,
+    ``"zero"`` nothing (a value takes their place: :func:`add_value`)."""
     u = roll.disagreement
     if u is None:
         raise ValueError(
@@ -64,10 +70,25 @@ def shape(roll: Rollout, shaping: Shaping) -> tuple[Rollout, np.ndarray]:
     if np.isfinite(shaping.max_disagreement):
         over = np.cumsum(u, axis=1) > shaping.max_disagreement
         cut = np.maximum(np.where(over.any(axis=1), over.argmax(axis=1), H), 1)
-        last = rewards[np.arange(pop), cut - 1]
+        last = rewards[np.arange(pop), cut - 1] if tail == "last" else np.zeros(pop)
         rewards = np.where(np.arange(H)[None, :] < cut[:, None], rewards, last[:, None])
         used = cut.astype(np.int64)
     return replace(roll, rewards=rewards), used
+
+
+def add_value(roll: Rollout, used: np.ndarray, value: Any, discount: float) -> Rollout:
+    """Each plan's value at the end of its horizon, ``used (pop,)`` steps: ``discount *
+    V(s)`` added to the last counted step's reward (so a planner discounting by ``discount``
+    scores ``discount**k V(s_k)``), where the plan has not ended by then. ``value`` predicts
+    states ``(batch, obs_dim)``; rewards past ``used`` should be 0 already."""
+    pop = roll.rewards.shape[0]
+    rows = np.arange(pop)
+    last = used - 1
+    end_states = roll.states[rows, last]  # s_k: the state after step k - 1
+    alive = ~roll.terminated[rows, last]
+    rewards = roll.rewards.copy()
+    rewards[rows, last] += np.where(alive, discount * value.predict(end_states), 0.0)
+    return replace(roll, rewards=rewards)
 
 
 class ShapedModel:
@@ -75,14 +96,18 @@ class ShapedModel:
     wraps: ``rollout(history, actions (pop, H, A))``); anything else is the inner model's.
 
     ``bonus_scale()`` (optional) multiplies ``shaping.bonus`` at each call (e.g. an exploration
-    bonus decaying with the data). :attr:`horizons` counts the plans rolled out (``n``) and the
-    horizons they used (``sum``), for reports.
+    bonus decaying with the data). ``value`` (optional, with ``discount``): a learned value
+    scored at each plan's horizon end (:func:`add_value`) once it is fitted. :attr:`horizons`
+    counts the plans rolled out (``n``) and the horizons they used (``sum``), for reports.
     """
 
-    def __init__(self, inner: Any, shaping: Shaping, bonus_scale: Any = None):
+    def __init__(self, inner: Any, shaping: Shaping, bonus_scale: Any = None, value: Any = None,
+                 discount: float = 1.0):  # fmt: skip
         self.inner = inner
         self.shaping = shaping
         self.bonus_scale = bonus_scale
+        self.value = value
+        self.discount = float(discount)
         self.horizons = {"n": 0, "sum": 0}
 
     def __getattr__(self, name: str) -> Any:  # obs_dim, act_dim, memory, is_fitted, ...
@@ -91,11 +116,18 @@ class ShapedModel:
         return getattr(self.inner, name)
 
     def rollout(self, history: History, actions: np.ndarray) -> Rollout:
-        roll = self.inner.rollout(history, actions, disagreement=True)
+        valued = self.value is not None and self.value.is_fitted
         shaping = self.shaping
-        if self.bonus_scale is not None and shaping.bonus > 0:
-            shaping = replace(shaping, bonus=shaping.bonus * float(self.bonus_scale()))
-        shaped, used = shape(roll, shaping)
+        if shaping.active:
+            roll = self.inner.rollout(history, actions, disagreement=True)
+            if self.bonus_scale is not None and shaping.bonus > 0:
+                shaping = replace(shaping, bonus=shaping.bonus * float(self.bonus_scale()))
+            roll, used = shape(roll, shaping, tail="zero" if valued else "last")
+        else:
+            roll = self.inner.rollout(history, actions)
+            used = np.full(roll.rewards.shape[0], roll.rewards.shape[1], dtype=np.int64)
+        if valued:
+            roll = add_value(roll, used, self.value, self.discount)
         self.horizons["n"] += int(used.size)
         self.horizons["sum"] += int(used.sum())
-        return shaped
+        return roll

@@ -1,0 +1,93 @@
+"""A learned value of states, for the end of a planning horizon: fitted value iteration with
+extra trees on the agent's own transitions (tree-based batch RL, Ernst, Geurts & Wehenkel 2005,
+in the project's own model family).
+
+Each refit makes one iteration: targets ``r + discount * V(s')`` (``r`` alone where the episode
+terminated; a time-limit truncation is bootstrapped), ``V`` the previous fit (0 at first), and
+fits an :class:`~sklearn.ensemble.ExtraTreesRegressor` of states to them. Refit every few
+thousand steps, the iterations accumulate with the data: ``V`` approaches the discounted return
+of the agent's recent behaviour. Batched: :meth:`FittedValue.predict` takes states
+``(batch, obs_dim)``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from sklearn.ensemble import ExtraTreesRegressor
+
+
+@dataclass(frozen=True)
+class ValueConfig:
+    """Hyperparameters of :class:`FittedValue`."""
+
+    discount: float = 0.9
+    """Discount of the value's returns (the planner's, so that plan and value add up)."""
+    members: int = 20
+    """Extra trees in the value's ensemble."""
+    min_samples_leaf: int = 5
+    """Smallest leaf (smooths the value)."""
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.discount < 1:
+            raise ValueError(f"value discount must be in [0, 1), got {self.discount}")
+        if self.members < 1 or self.min_samples_leaf < 1:
+            raise ValueError("value members and min_samples_leaf must be >= 1")
+
+
+class FittedValue:
+    """``V(s)`` by fitted value iteration (module docstring) on transitions added one by one."""
+
+    def __init__(self, obs_dim: int, config: ValueConfig, seed: int):
+        self.config = config
+        self.seed = int(seed)
+        self._S = np.empty((1024, obs_dim))
+        self._S2 = np.empty((1024, obs_dim))
+        self._r = np.empty(1024)
+        self._end = np.empty(1024, dtype=bool)
+        self.n = 0
+        self.model: ExtraTreesRegressor | None = None
+        self.iterations = 0
+        self.fit_seconds = 0.0
+
+    @property
+    def is_fitted(self) -> bool:
+        return self.model is not None
+
+    def add(self, obs: np.ndarray, reward: float, next_obs: np.ndarray, terminated: bool) -> None:
+        """One transition (``terminated``: no value after it; a truncation is not an end)."""
+        if self.n == self._r.size:
+            grow = self._r.size * 2
+            self._S = np.resize(self._S, (grow, self._S.shape[1]))
+            self._S2 = np.resize(self._S2, (grow, self._S2.shape[1]))
+            self._r = np.resize(self._r, grow)
+            self._end = np.resize(self._end, grow)
+        i = self.n
+        self._S[i], self._S2[i], self._r[i], self._end[i] = obs, next_obs, reward, terminated
+        self.n += 1
+
+    def fit(self) -> None:
+        """One fitted-value iteration on all transitions so far."""
+        if self.n == 0:
+            raise RuntimeError("no transitions to fit the value on")
+        t0 = time.perf_counter()
+        n = self.n
+        S, S2, r, end = self._S[:n], self._S2[:n], self._r[:n], self._end[:n]
+        target = r.copy()
+        if self.model is not None:
+            target += self.config.discount * np.where(end, 0.0, self.model.predict(S2))
+        c = self.config
+        model = ExtraTreesRegressor(n_estimators=c.members, min_samples_leaf=c.min_samples_leaf,
+                                    random_state=self.seed + self.iterations)  # fmt: skip
+        self.model = model.fit(S, target)
+        self.iterations += 1
+        self.fit_seconds += time.perf_counter() - t0
+
+    def predict(self, states: np.ndarray) -> np.ndarray:
+        """``V`` at ``states (batch, obs_dim)``: ``(batch,)``; 0 before the first fit."""
+        states = np.asarray(states, dtype=np.float64)
+        if self.model is None:
+            return np.zeros(states.shape[0])
+        return self.model.predict(states)
