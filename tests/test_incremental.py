@@ -149,3 +149,25 @@ def test_incremental_refits_give_the_same_episodes_and_are_off_by_default():
     assert spec_inc.run_id == spec.run_id  # an implementation choice: the same run
     assert inc.episodes["return"].tolist() == base.episodes["return"].tolist()
     assert sum(t.reused for t in inc.agent.model._fitted) > 0
+
+
+def test_a_tie_switch_does_not_copy_children_impurities_rounded_in_another_order():
+    """Regression (benchmarks/incremental_check.py, 20k steps on CartPole): a reused 10-sample
+    node whose tie went to another feature passed on its children's impurities as the previous
+    winner's order had rounded them; a 2-sample child sat at 2.2204e-16 = EPSILON (a leaf) where
+    the new winner's order gives 2.4980e-16 (a split). The refit at 13,255 rows of that run,
+    from its trees at 13,155 (shipped: its rows and target 1)."""
+    from pathlib import Path
+
+    case = np.load(Path(__file__).parent / "fixtures" / "incremental-tie-switch.npz")
+    X, y, seed, n_prev = case["X"], case["y"], int(case["seed"]), int(case["n_prev"])
+    si = SortedInputs()
+    si.update(X[:n_prev])
+    prev = grow_tree(si, y[:n_prev], seed, reusable=True)
+    si.update(X)
+    inc = grow_tree(si, y, seed, previous=prev, reusable=True)
+    assert inc.reused > 0.5 * inc.node_count
+    assert same_tree(inc, grow_tree(si, y, seed))
+    ref = DecisionTreeRegressor(random_state=seed).fit(X, y).tree_
+    np.testing.assert_array_equal(inc.feature, ref.feature)
+    np.testing.assert_array_equal(inc.threshold, ref.threshold)

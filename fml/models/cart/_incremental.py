@@ -179,7 +179,15 @@ def _copy_split(o, old_i, old_f, o_cache, o_ties_f, o_ties_t, o_ties_same, state
     mgl = old_i[4, o]
     swap = False
     ok = True
-    if first != f:
+    if first != f and not o_cache[o].flag & MODE2:
+        # another feature comes first now: the children's sums would be taken in its sorted
+        # order, which can round their impurities otherwise (squared sums not exact: mode 1)
+        # than the previous winner's order did; the copied impurities would not be this
+        # build's. Grow the node. (Found by benchmarks/incremental_check.py at 20k steps on
+        # CartPole: a 2-sample child at impurity 2.2204e-16 = EPSILON under the old winner,
+        # 2.4980e-16 under the new, a leaf in one build and a split in the other.)
+        ok = False
+    elif first != f:
         # another feature reaching the best proxy comes first now
         c = o_cache[o].t0
         c_end = c + o_cache[o].tn
