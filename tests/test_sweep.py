@@ -182,3 +182,11 @@ def test_store_command_exports_every_episode_to_one_csv(tmp_path):
     assert main(["store", str(tmp_path / "store"), "--csv", str(out)]) == 0
     flat = pd.read_csv(out)
     assert flat["run_id"].nunique() == 2 and flat.groupby("seed")["length"].sum().eq(200).all()
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).parents[1] / "params" / "sweeps").glob("*.yaml")),
+                         ids=lambda p: p.name)  # fmt: skip
+def test_every_shipped_sweep_file_loads(path):
+    """Every sweep file in params/sweeps is valid (agents, keys, seeds) before anything runs."""
+    cfg = load_sweep(str(path))
+    assert len(cfg.runs) > 0
