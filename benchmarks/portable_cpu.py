@@ -1,8 +1,9 @@
 """What the portable CPU pin (fml.PORTABLE_CPU) costs the torch baselines, side by side in one run.
 
 Each setting runs the same short SAC (Pendulum) and DQN (CartPole) trainings in fresh processes:
-the pin as shipped (AVX2 level, oneDNN off), no pin (the machine's own choice: FML_CPU_PIN=off),
-and MKL's COMPATIBLE branch with ATen's default kernels (portable to any x86, the slowest).
+the pin as shipped (MKL's COMPATIBLE branch, ATen at AVX2, oneDNN off), no pin (the machine's own
+choice: FML_CPU_PIN=off), and the pin of before 2026-12-17 (MKL's AVX2 branch, which exists on
+Intel CPUs only: elsewhere MKL takes its own choice, so runs differed between Intel and AMD).
 Prints wall seconds, the ratio to the unpinned run, and the machine.
 
     .venv/bin/python benchmarks/portable_cpu.py [--repeats 2]
@@ -24,12 +25,12 @@ print(time.perf_counter() - t0)
 """
 
 SETTINGS = {
-    "pinned (AVX2)": {},
+    "pinned (COMPATIBLE)": {},
     "unpinned": {"FML_CPU_PIN": "off"},
-    "COMPATIBLE": {
+    "MKL AVX2 (old pin)": {
         "FML_CPU_PIN": "off",
-        "MKL_CBWR": "COMPATIBLE",
-        "ATEN_CPU_CAPABILITY": "default",
+        "MKL_CBWR": "AVX2",
+        "ATEN_CPU_CAPABILITY": "avx2",
     },
 }
 JOBS = [("sac", "Pendulum-v1", 400), ("dqn", "CartPole-v1", 2000)]

@@ -51,7 +51,7 @@ def test_cpu_pin_overrides_the_callers_dispatch_settings():
 
     if torch.backends.cpu.get_cpu_capability() != "AVX2":
         pytest.skip("the portable level needs an AVX2 CPU")
-    other = {"MKL_CBWR": "COMPATIBLE", "ATEN_CPU_CAPABILITY": "default",
+    other = {"MKL_CBWR": "AUTO", "ATEN_CPU_CAPABILITY": "default",
              "DNNL_MAX_CPU_ISA": "SSE41", "ONEDNN_MAX_CPU_ISA": "SSE41"}  # fmt: skip
     pinned = _probe({})
     assert _probe(other) == pinned
@@ -59,30 +59,32 @@ def test_cpu_pin_overrides_the_callers_dispatch_settings():
 
 
 # The paper sweep's run ids: a change that moves any of them would orphan the committed runs.
+# (Moved once on purpose, 2026-12-17: the torch agents' ids gained the CPU pin's numeric level
+# when MKL's AVX2 branch, Intel-only, gave way to COMPATIBLE; docs/reproducibility.md.)
 PAPER_CELLS = {
     "CartPole-v1__dfm__e39d57abb4c890dc": [0, 1, 2, 3, 4],
     "fml-AcrobotHeight-v1__dfm__2f9fdc2869b8dd50": [0, 1, 2, 3, 4],
     "LunarLander-v3__dfm__3656ba68ae0ae3f4": [0, 1, 2, 3, 4],
     "Pendulum-v1__dfm__50ebfd5c94adb27f": [0, 1, 2, 3, 4],
     "Swimmer-v5__dfm__d0800a728a711479": [0, 1, 2, 3, 4],
-    "CartPole-v1__dqn__323252b19714947c": [0, 1, 2, 3, 4],
-    "fml-AcrobotHeight-v1__dqn__cdd7cbb3fb84f71b": [0, 1, 2, 3, 4],
-    "LunarLander-v3__dqn__815f9a5170b23e34": [0, 1, 2, 3, 4],
-    "CartPole-v1__sarsa__32d4f20db1754fed": [0, 1, 2, 3, 4],
-    "fml-AcrobotHeight-v1__sarsa__c52b6921e3148807": [0, 1, 2, 3, 4],
-    "LunarLander-v3__sarsa__c51fd910d7f4d307": [0, 1, 2, 3, 4],
+    "CartPole-v1__dqn__2977a57cccf53061": [0, 1, 2, 3, 4],
+    "fml-AcrobotHeight-v1__dqn__a2c435a0df09a90c": [0, 1, 2, 3, 4],
+    "LunarLander-v3__dqn__c942b66e059bffea": [0, 1, 2, 3, 4],
+    "CartPole-v1__sarsa__7f4c014fb9d4213d": [0, 1, 2, 3, 4],
+    "fml-AcrobotHeight-v1__sarsa__e5d71a37637a6c62": [0, 1, 2, 3, 4],
+    "LunarLander-v3__sarsa__680a5704be5fec07": [0, 1, 2, 3, 4],
     "CartPole-v1__cem__661f2c31dc10a25a": [0, 1, 2, 3, 4],
     "fml-AcrobotHeight-v1__cem__6fee8818dcb7d3ab": [0, 1, 2, 3, 4],
     "LunarLander-v3__cem__362af8338a8b0b5c": [0, 1, 2, 3, 4],
-    "Pendulum-v1__naf__40148c341e9c87eb": [0, 1, 2, 3, 4],
-    "Swimmer-v5__naf__02b1c3faa344069d": [0, 1, 2, 3, 4],
-    "CartPole-v1__ppo__8109441d8f1e04ce": [0, 1, 2, 3, 4],
-    "fml-AcrobotHeight-v1__ppo__ced9bf4fab482a06": [0, 1, 2, 3, 4],
-    "LunarLander-v3__ppo__d8381b2a349c3093": [0, 1, 2, 3, 4],
-    "Pendulum-v1__ppo__50f7bb9b1294aca0": [0, 1, 2, 3, 4],
-    "Swimmer-v5__ppo__3502f024d1b1bf02": [0, 1, 2, 3, 4],
-    "Pendulum-v1__sac__13ff4aa3b865a4cc": [0, 1, 2],
-    "Swimmer-v5__sac__72ece064d7f19cd0": [0, 1, 2],
+    "Pendulum-v1__naf__1e1c12ecd8959982": [0, 1, 2, 3, 4],
+    "Swimmer-v5__naf__d086a2f9d0ff87e3": [0, 1, 2, 3, 4],
+    "CartPole-v1__ppo__884751c6f9048914": [0, 1, 2, 3, 4],
+    "fml-AcrobotHeight-v1__ppo__2f616e5d4003e3ef": [0, 1, 2, 3, 4],
+    "LunarLander-v3__ppo__e40abbc0e66757e5": [0, 1, 2, 3, 4],
+    "Pendulum-v1__ppo__49472b91ee71cd92": [0, 1, 2, 3, 4],
+    "Swimmer-v5__ppo__87a3078f3d3ac75a": [0, 1, 2, 3, 4],
+    "Pendulum-v1__sac__f6515faad4550374": [0, 1, 2],
+    "Swimmer-v5__sac__d1f917e221deabdf": [0, 1, 2],
 }
 
 

@@ -3,8 +3,8 @@
 ``make_agent(name, env, seed, params)`` builds any registered agent. Each entry's
 ``meta["spaces"]`` says which action spaces it supports ("discrete", "box"); ``meta["check"]``
 (optional) validates a config against a task before any compute; ``meta["identity"]`` (optional)
-gives a run's identity payload where the config alone does not (see
-:mod:`fml.experiment.identity`).
+gives a run's identity payload where the config alone does not, and ``meta["torch"]`` marks the
+agents whose results depend on torch's CPU code paths (see :mod:`fml.experiment.identity`).
 """
 
 from __future__ import annotations
@@ -41,22 +41,22 @@ AGENTS.register("dfm", ForwardModelAgent, DFMConfig,
                 configure=configure, check=check_for_env, spaces=("discrete", "box"))  # fmt: skip
 AGENTS.register("dqn", make_dqn, DQNConfig,
                 "DQN (stable-baselines3) configured like the original, Boltzmann exploration",
-                spaces=("discrete",))  # fmt: skip
+                torch=True, spaces=("discrete",))  # fmt: skip
 AGENTS.register("sarsa", SarsaAgent, SarsaConfig,
                 "deep SARSA (torch), MLP 512-256-64, Boltzmann exploration",
-                spaces=("discrete",))  # fmt: skip
+                torch=True, spaces=("discrete",))  # fmt: skip
 AGENTS.register("cem", CEMAgent, CEMAgentConfig,
                 "cross-entropy policy search over softmax-MLP weights (keras-rl's CEM)",
                 spaces=("discrete",))  # fmt: skip
 AGENTS.register("naf", NAFAgent, NAFConfig,
                 "normalized advantage functions (torch), continuous Q-learning",
-                spaces=("box",))  # fmt: skip
+                torch=True, spaces=("box",))  # fmt: skip
 AGENTS.register("ppo", make_ppo, PPOConfig,
                 "PPO (stable-baselines3), per-task hyperparameters in fml/data/agents/ppo.yaml",
-                spaces=("discrete", "box"), identity=identity_of("ppo"))  # fmt: skip
+                torch=True, spaces=("discrete", "box"), identity=identity_of("ppo"))  # fmt: skip
 AGENTS.register("sac", make_sac, SACConfig,
                 "SAC (stable-baselines3), per-task hyperparameters in fml/data/agents/sac.yaml",
-                spaces=("box",), identity=identity_of("sac"))  # fmt: skip
+                torch=True, spaces=("box",), identity=identity_of("sac"))  # fmt: skip
 
 
 def space_kind(space: gym.Space) -> str:

@@ -38,12 +38,13 @@ PRIORS: dict[tuple[str, str], float] = {
     ("LunarLander-v3", "ppo"): 320.0,
     ("Pendulum-v1", "ppo"): 310.0,
     ("Swimmer-v5", "ppo"): 340.0,
-    ("Pendulum-v1", "sac"): 2900.0,
-    ("Swimmer-v5", "sac"): 2900.0,
+    ("Pendulum-v1", "sac"): 5800.0,
+    ("Swimmer-v5", "sac"): 5800.0,
 }
 """One-core wall seconds of a 100,000-step run per (task, agent), from the runs measured so far
 (docs/baselines.md and docs/dfm-agent.md, round 1; corrected in round 2 by the first paper-scale runs: sarsa CartPole 1,175 s,
-ppo 300-360 s, and a DFM LunarLander run still unfinished after 7,860 s); used until the store
+ppo 300-360 s, and a DFM LunarLander run still unfinished after 7,860 s; SAC doubled on 2026-12-17
+for MKL's portable COMPATIBLE branch, measured 1.95x on a 400-step run); used until the store
 holds runs of that cell."""
 
 PRIOR_STEPS = 100_000

@@ -11,7 +11,10 @@ canonical payload of exactly what changes results:
   stored (:func:`fml.settings.added`) while they are at their default;
 - for agents whose hyperparameters are read per task at run time (``ppo``, ``sac``, from their
   tables in ``fml/data/agents/``), the resolved hyperparameters for that task (the registry
-  entry's ``identity`` hook), so that editing those tables never reuses stale runs.
+  entry's ``identity`` hook), so that editing those tables never reuses stale runs;
+- for the torch agents (registry entries with ``torch=True``: dqn, sarsa, naf, ppo, sac),
+  ``numerics``: the CPU pin's numeric level (:data:`fml.NUMERICS`), because their results depend
+  on which code path MKL takes (``docs/reproducibility.md``).
 
 The seed is not in the hash; the run id is ``<task>__<agent>__<hash>__s<seed>``. Package versions
 and the git commit are recorded beside each run (provenance), not in its identity: the
@@ -27,11 +30,16 @@ from fml.settings import digest, identity
 
 def run_identity(task: str, agent: str, config: Any, steps: int) -> dict[str, Any]:
     """The canonical payload of a run (without its seed)."""
+    import fml
     from fml.agents import AGENTS
 
-    hook = AGENTS.get(agent).meta.get("identity")
+    entry = AGENTS.get(agent)
+    hook = entry.meta.get("identity")
     cfg = hook(config, task) if hook is not None else identity(config)
-    return {"task": task, "agent": agent, "steps": int(steps), "config": cfg}
+    payload = {"task": task, "agent": agent, "steps": int(steps), "config": cfg}
+    if entry.meta.get("torch"):
+        payload["numerics"] = fml.NUMERICS
+    return payload
 
 
 def run_hash(payload: dict[str, Any]) -> str:
