@@ -253,6 +253,15 @@ def _cmd_store(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_carry(args: argparse.Namespace) -> int:
+    from fml.experiment import carry
+
+    fn = carry.save if args.action == "save" else carry.restore
+    for line in fn(Path(args.dir)) or [f"{args.action}: nothing to do"]:
+        print(line)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m fml", description="Forward model learning for motion control: a study."
@@ -335,6 +344,14 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--csv", metavar="FILE",
                     help="also write every episode of every ok run to one flat CSV (.gz: gzipped)")  # fmt: skip
     st.set_defaults(func=_cmd_store)
+    c = sub.add_parser(
+        "carry", help="carry unfinished runs' checkpoints in git (save) or back (restore)"
+    )
+    c.add_argument("action", choices=["save", "restore"])
+    c.add_argument(
+        "dir", nargs="?", default="results/paper", help="results store (default: results/paper)"
+    )
+    c.set_defaults(func=_cmd_carry)
     r = sub.add_parser("reproduce", help="run every notebook with papermill; regenerate figures/")
     r.add_argument("--scale", default="default", help="smoke | default | paper")
     r.add_argument("--notebooks", nargs="*", help="only these notebooks (default: all)")

@@ -2,6 +2,8 @@
 adaptive horizon): the shaping arithmetic, the agent's options and their errors, and the
 faithful agent untouched."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -58,7 +60,11 @@ def test_pessimism_changes_what_the_planner_sees_and_counts_horizons():
     plans = agent.spec.sample(np.random.default_rng(0), (8, 6))
     raw = agent.model.rollout(hist, plans, disagreement=True)
     seen = agent.world.rollout(hist, plans)
-    want, _ = shape(raw, agent.config.shaping(training=True))
+    # the penalty is in units of the reward's spread over the data (Pendulum's: several)
+    unit = agent.model.reward_scale()
+    assert unit == pytest.approx(agent.model.Y[: agent.model.fitted_on, 3].std()) and unit > 1.5
+    sh = agent.config.shaping(training=True)
+    want, _ = shape(raw, replace(sh, penalty=sh.penalty * unit))
     np.testing.assert_array_equal(seen.rewards, want.rewards)
     np.testing.assert_array_equal(seen.states, raw.states)
     assert (seen.rewards != raw.rewards).any()
@@ -74,7 +80,7 @@ def test_exploration_bonus_decays_with_the_data_and_stays_out_of_evaluation():
     plans = agent.spec.sample(np.random.default_rng(1), (8, 6))
     raw = agent.model.rollout(hist, plans, disagreement=True)
     seen = agent.world.rollout(hist, plans)
-    bonus = 4.0 * agent._bonus_scale()
+    bonus = 4.0 * agent._bonus_scale() * agent.model.reward_scale()
     np.testing.assert_allclose(seen.rewards, raw.rewards + bonus * raw.disagreement)
     np.testing.assert_array_equal(agent.eval_world.rollout(hist, plans).rewards, raw.rewards)
 

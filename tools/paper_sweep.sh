@@ -13,6 +13,9 @@
 # running ones checkpoint and stop at it (from paper-v2 on; `--partial` starts long runs anyway).
 # Further arguments go to `python -m fml sweep` (e.g. --partial, --checkpoint-every 10m, and from
 # paper-v4 on --agents dfm: one process per group of agents, both on the one store).
+# Before committing finished runs, `python -m fml carry save results/paper` copies each unfinished
+# run's newest checkpoint into results/paper/carry/ (tracked), so that the next machine goes on
+# from it; this script puts them back before the sweep starts.
 set -euo pipefail
 top=$(git rev-parse --show-toplevel)
 tag=${1:-$(git -C "$top" tag --list 'paper-v*' --sort=-v:refname | head -1)}
@@ -34,6 +37,10 @@ fi
 [ "$(git -C "$wt" rev-parse HEAD)" = "$(git -C "$top" rev-parse "$tag^{commit}")" ] \
   || { echo "$wt is not at $tag" >&2; exit 2; }
 make -C "$wt" venv
+# checkpoints of unfinished runs carried in git from another machine (python -m fml carry save)
+# go back where the sweep looks for them first
+make -C "$top" venv >/dev/null
+"$top/.venv/bin/python" -m fml carry restore "$top/results/paper"
 n=$(echo "$cores" | tr ',' '\n' | wc -l)
 args=(sweep "$sweep" --store "$top/results/paper" --n-jobs "$n" --quiet)
 [ -n "$deadline" ] && args+=(--deadline "$deadline")

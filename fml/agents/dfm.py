@@ -51,11 +51,12 @@ class DFMConfig:
     refit_on_episode_end: bool = True
     """Also refit at every episode end (the original did)."""
     pessimism: float = added(0.0)
-    """Subtract this times the model's disagreement from each predicted reward (beyond the
-    paper; needs an ensemble regressor, ``extra_trees`` or ``forest``: :mod:`fml.models.shaped`).
+    """Subtract this times the model's disagreement (in units of the reward's standard deviation
+    over the data) from each predicted reward (beyond the paper; needs an ensemble regressor, ``extra_trees`` or ``forest``: :mod:`fml.models.shaped`).
     0: the paper's pure predicted reward."""
     optimism: float = added(0.0)
-    """While training, add this times the disagreement to each predicted reward (exploration),
+    """While training, add this times the disagreement (in the reward's standard deviations) to
+    each predicted reward (exploration),
     decaying with the data (``optimism_halflife``); never when acting for evaluation. Ensemble
     regressors only."""
     optimism_halflife: int = added(10_000)
@@ -174,8 +175,10 @@ class ForwardModelAgent(StepAgent):
                                      int(rng.integers(0, 2**31 - 1)))  # fmt: skip
         if (c.shaping(training=True).active or self.value is not None) and c.world == "learned":
             d = float(c.planner_config.discount)
-            self.world = ShapedModel(self.model, c.shaping(True), self._bonus_scale, self.value, d)
-            self.eval_world = ShapedModel(self.model, c.shaping(False), None, self.value, d)
+            unit = self.model.reward_scale
+            self.world = ShapedModel(self.model, c.shaping(True), self._bonus_scale, self.value, d,
+                                     unit)  # fmt: skip
+            self.eval_world = ShapedModel(self.model, c.shaping(False), None, self.value, d, unit)
         self._since_value = 0
         self.planner = PLANNERS.get(self.config.planner).factory(
             self.spec, self.config.planner_config

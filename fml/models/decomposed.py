@@ -24,6 +24,7 @@ Shapes: see :mod:`fml.types`. ``rollout(history, actions (pop, H, A))`` returns 
 
 from __future__ import annotations
 
+import hashlib
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -117,20 +118,70 @@ class DecomposedForwardModel:
 
     # -- pickling (checkpoints, copies) --------------------------------------------------------
     def __getstate__(self) -> dict[str, Any]:
-        """Everything but the packed trees: they are a function of the fitted trees, rebuilt by
-        :meth:`__setstate__`, so a checkpoint neither stores them twice nor pins their layout."""
+        """Everything a refit cannot rebuild: the rows (without the buffers' spare capacity),
+        seeds, counters, config. The packed trees are always left out (a function of the fitted
+        trees); trees of the exact builder are left out too, with a digest of each, and so are
+        its sorted inputs: they are a function of the first ``fitted_on`` rows and the fixed
+        seeds, and :meth:`__setstate__` grows them again. A checkpoint of a 100k-row
+        LunarLander model is then ~15 MB of rows instead of ~80 MB of rows, trees and orders."""
         state = self.__dict__.copy()
         state["packed"] = None
+        state["_X"] = self._X[: self.n].copy()
+        state["_Y"] = self._Y[: self.n].copy()
+        fitted = self._fitted
+        if fitted and self._regrowable():
+            state["_fitted"] = None
+            state["_regrow"] = [_tree_digest(f) for f in fitted]
+            state["_sorted"] = None
+            state["_estimators"] = None
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        """Restore, and pack the fitted trees again in this version's layout (a checkpoint
-        written by an earlier version may hold packed trees in another layout)."""
+        """Restore; grow again the trees :meth:`__getstate__` left out (checked against their
+        digests: a difference is an error, never a silently different model), and pack the
+        fitted trees in this version's layout (a checkpoint written by an earlier version holds
+        its trees, and may hold packed ones in another layout)."""
+        regrow = state.pop("_regrow", None)
         self.__dict__.update(state)
+        cap = int(self._cap)
+        if self._X.shape[0] < cap:  # the rows only: give back the buffers' capacity
+            X = np.empty((cap, self.n_features))
+            Y = np.empty((cap, self.n_targets))
+            X[: self.n] = self._X[: self.n]
+            Y[: self.n] = self._Y[: self.n]
+            self._X, self._Y = X, Y
         self.packed = None
+        if regrow is not None:
+            self._regrow_trees(regrow)
         fitted = self._fitted
         if fitted and self.config.compiled and all(trees.is_packable(f) for f in fitted):
             self.packed = trees.pack(fitted)
+
+    def _regrowable(self) -> bool:
+        """Whether every fitted regressor is an exact-builder tree of the first ``fitted_on``
+        rows (so a refit on those rows grows it again, bit for bit)."""
+        return (
+            self.uses_exact_builder
+            and len(self._fitted) == self.n_targets
+            and all(isinstance(f, GrownTree) for f in self._fitted)
+        )
+
+    def _regrow_trees(self, digests: list[str]) -> None:
+        """Grow the trees of the last refit again from its rows (counters left as they were)."""
+        n, fits, secs = self.n, self.n_fits, self.fit_seconds
+        self._sorted = None
+        try:
+            self.n = self.fitted_on
+            self.fit()
+        finally:
+            self.n, self.n_fits, self.fit_seconds = n, fits, secs
+        got = [_tree_digest(f) for f in self._fitted]
+        if got != digests:
+            bad = [j for j, (a, b) in enumerate(zip(got, digests, strict=True)) if a != b]
+            raise RuntimeError(
+                f"the trees grown again from a checkpoint's {self.fitted_on} rows differ from the "
+                f"checkpointed ones (targets {bad}): this version's builder does not reproduce them"
+            )
 
     # -- data ----------------------------------------------------------------------------------
     def features(self, history: History, action: np.ndarray) -> np.ndarray:
@@ -315,6 +366,14 @@ class DecomposedForwardModel:
             return Rollout(s, r, t, u)
         return self._rollout_predict(hist, actions, disagreement)
 
+    def reward_scale(self) -> float:
+        """The reward target's standard deviation over the rows fitted on (1 where it is
+        constant): the unit of :mod:`fml.models.shaped`'s pessimism and optimism."""
+        if not self.is_fitted:
+            raise RuntimeError("the model is not fitted yet")
+        sd = float(self._Y[: self.fitted_on, self.obs_dim].std())
+        return sd if sd > 0 else 1.0
+
     def disagreement_scale(self) -> np.ndarray:
         """``(obs_dim,)``: each state target's standard deviation over the rows fitted on (1
         where it is constant): the unit in which members' disagreement is measured."""
@@ -372,3 +431,12 @@ class DecomposedForwardModel:
             states[:, h], rewards[:, h], term[:, h] = nxt, r, t
             done = t
         return Rollout(states, rewards, term, spread)
+
+
+def _tree_digest(tree: GrownTree) -> str:
+    """SHA-256 of a tree's node arrays (every field sklearn's tree holds)."""
+    h = hashlib.sha256()
+    for a in (tree.left, tree.right, tree.feature, tree.threshold, tree.impurity,
+              tree.n_node_samples, tree.value, tree.missing_go_to_left):  # fmt: skip
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()

@@ -7,8 +7,10 @@ agent "solely decides based on its predicted reward". Here, at each predicted st
 plan, with ``u_h`` the members' disagreement (:func:`fml.models.trees.rollout`; state-dimension
 spreads in units of the data's spread, averaged):
 
-- the reward becomes ``r_h - penalty * u_h + bonus * u_h`` (pessimism discounts predictions the
-  members disagree on; optimism seeks them out, to explore);
+- the reward becomes ``r_h + (bonus - penalty) * sigma_r * u_h`` (pessimism discounts predictions
+  the members disagree on; optimism seeks them out, to explore), ``sigma_r`` the reward's standard
+  deviation over the data (:class:`ShapedModel`'s ``reward_unit``), so that one ``penalty`` means
+  the same on tasks whose rewards differ in scale (CartPole's 1 a step, Pendulum's 0..-16);
 - with ``max_disagreement`` finite, a plan's horizon ends before the first step at which the
   summed disagreement ``u_1 + ... + u_h`` exceeds it (the first step always counts): past it,
   each step is scored with the last trusted step's reward, a value-free estimate of the tail.
@@ -96,14 +98,16 @@ class ShapedModel:
     wraps: ``rollout(history, actions (pop, H, A))``); anything else is the inner model's.
 
     ``bonus_scale()`` (optional) multiplies ``shaping.bonus`` at each call (e.g. an exploration
-    bonus decaying with the data). ``value`` (optional, with ``discount``): a learned value
+    bonus decaying with the data); ``reward_unit()`` (optional) multiplies both ``penalty`` and
+    ``bonus`` (the reward's spread in the data: :meth:`DecomposedForwardModel.reward_scale`). ``value`` (optional, with ``discount``): a learned value
     scored at each plan's horizon end (:func:`add_value`) once it is fitted. :attr:`horizons`
     counts the plans rolled out (``n``) and the horizons they used (``sum``), for reports.
     """
 
     def __init__(self, inner: Any, shaping: Shaping, bonus_scale: Any = None, value: Any = None,
-                 discount: float = 1.0):  # fmt: skip
+                 discount: float = 1.0, reward_unit: Any = None):  # fmt: skip
         self.inner = inner
+        self.reward_unit = reward_unit
         self.shaping = shaping
         self.bonus_scale = bonus_scale
         self.value = value
@@ -122,6 +126,10 @@ class ShapedModel:
             roll = self.inner.rollout(history, actions, disagreement=True)
             if self.bonus_scale is not None and shaping.bonus > 0:
                 shaping = replace(shaping, bonus=shaping.bonus * float(self.bonus_scale()))
+            if self.reward_unit is not None and (shaping.bonus > 0 or shaping.penalty > 0):
+                unit = float(self.reward_unit())
+                shaping = replace(shaping, bonus=shaping.bonus * unit,
+                                  penalty=shaping.penalty * unit)  # fmt: skip
             roll, used = shape(roll, shaping, tail="zero" if valued else "last")
         else:
             roll = self.inner.rollout(history, actions)

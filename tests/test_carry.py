@@ -1,0 +1,122 @@
+"""Checkpoints that travel: DFM models pickled as rows (trees grown again on load, checked by
+digest), and ``fml carry`` saving unfinished runs' checkpoints into the store and back."""
+
+from __future__ import annotations
+
+import pickle
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fml.experiment import carry, checkpoint
+from fml.experiment.checkpoint import Checkpointing
+from fml.experiment.train import prepare, run
+from fml.models import DecomposedForwardModel
+from fml.models import decomposed as dec
+from fml.models.decomposed import ModelConfig
+
+FIELDS = ("left", "right", "feature", "threshold", "impurity", "n_node_samples", "value")
+
+
+def _model(n: int, extra: int = 30, **config) -> DecomposedForwardModel:
+    rng = np.random.default_rng(0)
+    m = DecomposedForwardModel(3, 1, ModelConfig(**config), np.random.default_rng(1))
+    obs = rng.normal(size=(n + extra, 3)).astype(np.float32).astype(np.float64)
+    for i in range(n + extra):
+        x = np.r_[obs[i], obs[i - 1], rng.integers(0, 2), rng.integers(0, 2)]
+        m.add(x, obs[i], obs[i] + 0.1 * rng.normal(size=3), float(rng.normal()), False, False)
+        if i == n - 1:
+            m.fit()
+    return m
+
+
+def test_a_model_pickles_its_rows_and_grows_the_same_trees_again():
+    m = _model(3000)
+    assert m.n == 3030 and m.fitted_on == 3000 and m._X.shape[0] == 4096
+    blob = pickle.dumps(m)
+    back = pickle.loads(blob)
+    for a, b in zip(m._fitted, back._fitted, strict=True):
+        for f in FIELDS:
+            np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
+    assert (back.n, back.fitted_on, back.n_fits, back.fit_seconds) == (
+        m.n, m.fitted_on, m.n_fits, m.fit_seconds)  # fmt: skip
+    np.testing.assert_array_equal(back.X, m.X)
+    np.testing.assert_array_equal(back.Y, m.Y)
+    assert back._X.shape == m._X.shape  # capacity given back: appending goes on as before
+    q = np.random.default_rng(5).normal(size=(64, m.n_features))
+    np.testing.assert_array_equal(back.predict_targets(q), m.predict_targets(q))
+    m.fit()
+    back.fit()
+    for a, b in zip(m._fitted, back._fitted, strict=True):
+        np.testing.assert_array_equal(a.value, b.value)
+    # the trees and sorted inputs are what the rows-only pickle leaves out: several times smaller
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(DecomposedForwardModel, "_regrowable", lambda self: False)
+        with_trees = pickle.dumps(m)
+    assert len(blob) * 3 < len(with_trees)
+    # and a pickle that holds its trees (as checkpoints written before this did) still loads
+    old = pickle.loads(with_trees)
+    np.testing.assert_array_equal(old.predict_targets(q), m.predict_targets(q))
+
+
+def test_trees_that_do_not_grow_again_the_same_are_an_error(monkeypatch):
+    blob = pickle.dumps(_model(500))
+    real = dec._tree_digest
+    monkeypatch.setattr(dec, "_tree_digest", lambda t: real(t) + "x")
+    with pytest.raises(RuntimeError, match="differ from the checkpointed ones"):
+        pickle.loads(blob)
+
+
+def test_carry_save_restore_resumes_to_identical_episodes(tmp_path):
+    store = tmp_path / "store"
+    spec = prepare("dfm", "LunarLander-v3", 700, 3)
+    run_id = "LunarLander-v3__dfm__x__s3"
+    folder = store / ".checkpoints" / run_id
+
+    class Stop(Exception):
+        pass
+
+    def stop(agent, step):
+        if step == 520:
+            raise Stop
+
+    with pytest.raises(Stop):
+        run(spec, checkpointing=Checkpointing(folder, every_steps=250), callback=stop)
+    assert [checkpoint.checkpoint_step(p) for p in checkpoint.checkpoints(folder)] == [250, 500]
+    lines = carry.save(store)
+    assert len(lines) == 1 and "step 500 carried" in lines[0]
+    carried = list((store / carry.CARRY / run_id).iterdir())
+    assert [p.name for p in carried] == ["checkpoint-0000000500.pkl.xz"]
+    assert carry.save(store) == [f"{run_id}: step 500 already carried"]
+
+    shutil.rmtree(store / ".checkpoints")  # another machine: only what git carried
+    assert carry.restore(store) == [f"{run_id}: restored at step 500"]
+    assert carry.restore(store) == [f"{run_id}: step 500 here already (carried 500)"]
+    got = run(spec, checkpointing=Checkpointing(folder, every_steps=250)).episodes
+    pd.testing.assert_frame_equal(got, run(spec).episodes)
+
+    (store / f"{run_id}.parquet").write_bytes(b"")  # the run finished and was stored
+    assert carry.save(store) == [f"{run_id}: finished, carried checkpoint dropped"]
+    assert not (store / carry.CARRY / run_id).exists()
+    assert carry.restore(store) == []
+
+
+def test_a_torn_carried_checkpoint_is_refused(tmp_path, capsys):
+    from fml.cli import main
+
+    store = tmp_path / "store"
+    folder = store / ".checkpoints" / "r"
+    checkpoint.write(folder, 10, {"run": "r"}, b"payload" * 100)
+    assert main(["carry", "save", str(store)]) == 0
+    assert "r: step 10 carried" in capsys.readouterr().out
+    path = next((store / carry.CARRY / "r").iterdir())
+    import lzma
+
+    data = lzma.decompress(path.read_bytes())
+    path.write_bytes(lzma.compress(data[:-5]))
+    shutil.rmtree(store / ".checkpoints")
+    with pytest.raises(checkpoint.CheckpointError, match="torn"):
+        carry.restore(store)
+    assert not checkpoint.checkpoints(folder)
