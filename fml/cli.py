@@ -93,7 +93,15 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
     params = load_agent_params(args.params) if args.params else {}
     params.update(parse_assignments(args.set))
-    spec = prepare(args.agent, args.env, args.steps, args.seed, params)
+    at = None
+    if args.evaluate_at:
+        try:
+            at = [int(x) for x in args.evaluate_at.split(",") if x.strip()]
+        except ValueError:
+            raise ConfigError(f"--evaluate-at: expected steps like 5000,10000, got "
+                              f"{args.evaluate_at!r}") from None  # fmt: skip
+    spec = prepare(args.agent, args.env, args.steps, args.seed, params, evaluate_at=at,
+                   evaluate_episodes=args.evaluate_episodes)  # fmt: skip
     out = Path(args.out)
     policy = train_checkpointing(out, args.checkpoint_every, args.resume)
     try:
@@ -104,6 +112,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         return 3
     out.mkdir(parents=True, exist_ok=True)
     result.episodes.to_csv(out / "episodes.csv", index=False)
+    if result.evaluations is not None:
+        result.evaluations.to_csv(out / "evaluations.csv", index=False)
     meta = {
         **spec.as_dict(),
         "params": params,
@@ -127,6 +137,10 @@ def _cmd_train(args: argparse.Namespace) -> int:
     )
     print(f"{len(result.episodes)} episodes in {result.wall_seconds:.1f}s ({split}); wrote {out}")
     print(f"last10_mean={last10:.2f}")
+    if result.evaluations is not None:
+        for step, g in result.evaluations.groupby("step"):
+            print(f"evaluation at {step} steps: mean {g['return'].mean():.2f} over {len(g)} "
+                  f"deterministic episodes")  # fmt: skip
     return 0
 
 
@@ -288,6 +302,11 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="continue from the newest checkpoint in --out (same config and seed)",
     )
+    t.add_argument("--evaluate-at", metavar="N,N,...",
+                   help="also play deterministic evaluation episodes after these training steps "
+                        "(written to --out/evaluations.csv)")  # fmt: skip
+    t.add_argument("--evaluate-episodes", type=int, default=10,
+                   help="episodes per evaluation (default 10)")  # fmt: skip
     t.add_argument(
         "--save",
         action="store_true",

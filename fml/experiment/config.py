@@ -15,6 +15,7 @@ A sweep file::
     scheduler: tcp://host:8786            # run on a Dask cluster instead
     skip_incompatible: true               # drop agent/task pairs whose action spaces differ
     checkpoint_every: 10m                 # or a step count; 0: no checkpoints (default 5m)
+    evaluate: {at: [5000, 10000], episodes: 10}   # deterministic evaluations during training
 
 Every error names the file and the key, and says what is accepted.
 """
@@ -31,6 +32,7 @@ import yaml
 from fml.agents import AGENTS, space_kind
 from fml.envs import UnknownTaskError, check_task, make_env
 from fml.experiment.checkpoint import parse_every
+from fml.experiment.evaluation import Evaluation, check_evaluation
 from fml.experiment.identity import run_hash, run_id, run_identity
 from fml.paths import PROJECT_ROOT, RESULTS_DIR
 from fml.registry import UnknownNameError
@@ -47,6 +49,7 @@ SWEEP_KEYS = {
     "scheduler": "Dask scheduler address, e.g. tcp://host:8786",
     "skip_incompatible": "true/false: skip agent-task pairs whose action spaces differ",
     "checkpoint_every": "steps (e.g. 10000), a wall time (5m, 300s) or 0 for none",
+    "evaluate": "mapping {at: [steps...], episodes: N}: deterministic evaluations during training",
 }
 REQUIRED_KEYS = ("tasks", "agents", "seeds", "steps")
 
@@ -69,6 +72,8 @@ class RunRequest:
     """Step budget."""
     identity: dict = field(default_factory=dict)
     """The run's canonical identity payload (:mod:`fml.experiment.identity`)."""
+    evaluation: Evaluation | None = None
+    """Evaluations during training (the sweep's ``evaluate``), or None."""
 
     @property
     def config_hash(self) -> str:
@@ -182,6 +187,18 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
             parse_every(every, key=f"{where}: checkpoint_every")
         except ConfigError as exc:
             raise ConfigError(str(exc)) from None
+    evaluation = None
+    if data.get("evaluate") is not None:
+        ev = data["evaluate"]
+        if not isinstance(ev, Mapping):
+            raise _err(where, "evaluate", f"expected {SWEEP_KEYS['evaluate']}, got {ev!r}")
+        extra = set(ev) - {"at", "episodes"}
+        if extra:
+            raise unknown_key_error(sorted(extra)[0], ["at", "episodes"], f"{where}: evaluate")
+        try:
+            evaluation = check_evaluation(ev.get("at"), ev.get("episodes", 10), steps)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
     skip = data.get("skip_incompatible", True)
     if not isinstance(skip, bool):
         raise _err(where, "skip_incompatible", f"expected true or false, got {skip!r}")
@@ -225,9 +242,10 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
                         raise _err(where, key, f"agent {name!r} cannot act in {t} ({kinds[t]})")
                     skipped.append(f"{name} on {t} ({kinds[t]} actions)")
                     continue
-                ident = run_identity(t, name, config, steps)
+                ident = run_identity(t, name, config, steps, evaluation)
                 for s in seeds_by_agent.get(name, seeds_by_agent["default"]):
-                    runs.append(RunRequest(t, name, dict(params), as_dict(config), s, steps, ident))
+                    runs.append(RunRequest(t, name, dict(params), as_dict(config), s, steps, ident,
+                                           evaluation))  # fmt: skip
     store = Path(data.get("store") or RESULTS_DIR)
     if not store.is_absolute():
         store = PROJECT_ROOT / store

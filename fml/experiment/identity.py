@@ -14,7 +14,9 @@ canonical payload of exactly what changes results:
   entry's ``identity`` hook), so that editing those tables never reuses stale runs;
 - for the torch agents (registry entries with ``torch=True``: dqn, sarsa, naf, ppo, sac),
   ``numerics``: the CPU pin's numeric level (:data:`fml.NUMERICS`), because their results depend
-  on which code path MKL takes (``docs/reproducibility.md``).
+  on which code path MKL takes (``docs/reproducibility.md``);
+- ``evaluation``, only for a run that evaluates its agent during training
+  (:mod:`fml.experiment.evaluation`): the steps and the episodes per evaluation.
 
 The seed is not in the hash; the run id is ``<task>__<agent>__<hash>__s<seed>``. Package versions
 and the git commit are recorded beside each run (provenance), not in its identity: the
@@ -28,8 +30,11 @@ from typing import Any
 from fml.settings import digest, identity
 
 
-def run_identity(task: str, agent: str, config: Any, steps: int) -> dict[str, Any]:
-    """The canonical payload of a run (without its seed)."""
+def run_identity(
+    task: str, agent: str, config: Any, steps: int, evaluation: Any = None
+) -> dict[str, Any]:
+    """The canonical payload of a run (without its seed); ``evaluation``: its
+    :class:`~fml.experiment.evaluation.Evaluation`, if any."""
     import fml
     from fml.agents import AGENTS
 
@@ -39,6 +44,8 @@ def run_identity(task: str, agent: str, config: Any, steps: int) -> dict[str, An
     payload = {"task": task, "agent": agent, "steps": int(steps), "config": cfg}
     if entry.meta.get("torch"):
         payload["numerics"] = fml.NUMERICS
+    if evaluation is not None:
+        payload["evaluation"] = evaluation.payload()
     return payload
 
 

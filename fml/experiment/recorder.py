@@ -50,6 +50,11 @@ class EpisodeRecorder(gym.Wrapper):
         self.last_obs: Any = None
         """The last observation ``reset`` or ``step`` returned (a checkpoint checks its replay)."""
         self._episode: dict[str, Any] = {"seed": None, "options": None, "rng": None, "actions": []}
+        self.before_step: Any = None
+        """Called as ``before_step(steps, evaluations)`` at the top of every step (a run's
+        :class:`~fml.experiment.evaluation.Evaluator`); None: nothing."""
+        self.evaluations: list[dict[str, Any]] = []
+        """Rows of the run's evaluation episodes so far (checkpointed with the rest)."""
         self._bar = tqdm(
             total=self.budget, disable=not progress, desc=desc, unit="step", mininterval=0.5
         )
@@ -72,6 +77,8 @@ class EpisodeRecorder(gym.Wrapper):
     def step(self, action):
         if self.steps >= self.budget:
             raise BudgetExhausted(f"step budget of {self.budget} reached")
+        if self.before_step is not None:
+            self.before_step(self.steps, self.evaluations)
         t0 = time.perf_counter()
         obs, reward, terminated, truncated, info = self.env.step(action)
         self.env_seconds += time.perf_counter() - t0
@@ -111,6 +118,7 @@ class EpisodeRecorder(gym.Wrapper):
         return {
             "budget": self.budget, "seed": self.seed, "steps": self.steps,
             "rows": copy.deepcopy(self.rows), "env_seconds": self.env_seconds,
+            "evaluations": copy.deepcopy(self.evaluations),
             "ret": self._ret, "len": self._len, "seeded": self._seeded,
             "episode": copy.deepcopy(self._episode),
             "action_space_rng": None if space_rng is None else copy.deepcopy(
@@ -136,6 +144,7 @@ class EpisodeRecorder(gym.Wrapper):
         if snap["action_space_rng"] is not None:
             self.env.action_space.np_random.bit_generator.state = snap["action_space_rng"]
         self.steps, self.rows = snap["steps"], copy.deepcopy(snap["rows"])
+        self.evaluations = copy.deepcopy(snap.get("evaluations", []))
         self.env_seconds, self._ret, self._len = snap["env_seconds"], snap["ret"], snap["len"]
         self._seeded, self._episode = snap["seeded"], copy.deepcopy(ep)
         self.last_obs = obs

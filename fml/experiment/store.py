@@ -279,6 +279,27 @@ class ResultsStore:
             return pd.DataFrame(columns=EPISODE_COLUMNS + ["config_hash", "run_id", "git_commit"])
         return pd.concat(tables, ignore_index=True)
 
+    def load_evaluations(self, run_ids: list[str] | None = None) -> pd.DataFrame:
+        """The evaluation episodes of every successful run that has them, one tidy table
+        (:data:`fml.experiment.evaluation.COLUMNS` plus ``run_id``); kept in each run's
+        metadata (``evaluations``)."""
+        from fml.experiment.evaluation import COLUMNS, Evaluator
+
+        tables = []
+        wanted = None if run_ids is None else set(run_ids)
+        for p in self.files():
+            if wanted is not None and p.stem not in wanted:
+                continue
+            meta = self._meta_or_warn(p)
+            if meta is None or meta.get("status") != "ok" or not meta.get("evaluations"):
+                continue
+            df = Evaluator.table(meta["evaluations"])
+            df["run_id"] = p.stem
+            tables.append(df)
+        if not tables:
+            return pd.DataFrame(columns=COLUMNS + ["run_id"])
+        return pd.concat(tables, ignore_index=True)
+
 
 def _same_run(a: Path, b: Path) -> bool:
     """Two files of one run id hold the same result: same status and identical episodes."""

@@ -78,7 +78,10 @@ def execute(
     }  # fmt: skip
     t0 = time.perf_counter()
     try:
-        spec = prepare(req.agent, req.task, req.steps, req.seed, req.params)
+        ev = req.evaluation
+        spec = prepare(req.agent, req.task, req.steps, req.seed, req.params,
+                       evaluate_at=None if ev is None else list(ev.at),
+                       evaluate_episodes=10 if ev is None else ev.episodes)  # fmt: skip
         result = run(spec, checkpointing=control.for_run(req.run_id) if control else None)
     except checkpoint.RunInterrupted as exc:
         meta.update(status="interrupted", step=exc.step, checkpoint=str(exc.path),
@@ -89,6 +92,8 @@ def execute(
                     traceback=traceback.format_exc(), wall_seconds=time.perf_counter() - t0,
                     episodes=0, created=time.strftime("%Y-%m-%dT%H:%M:%S%z"))  # fmt: skip
         return meta, pd.DataFrame(columns=EPISODE_COLUMNS)
+    if result.evaluations is not None:
+        meta["evaluations"] = result.evaluations.to_dict("records")
     meta.update(status="ok", wall_seconds=result.wall_seconds, timings=result.timings,
                 episodes=len(result.episodes), created=time.strftime("%Y-%m-%dT%H:%M:%S%z"))  # fmt: skip
     return meta, result.episodes

@@ -23,6 +23,7 @@ import pandas as pd
 from fml.agents import AGENTS, check_agent_for, make_agent
 from fml.envs import check_task, make_env
 from fml.experiment import checkpoint
+from fml.experiment.evaluation import Evaluation, Evaluator, check_evaluation
 from fml.experiment.identity import run_hash, run_id, run_identity
 from fml.experiment.recorder import BudgetExhausted, EpisodeRecorder, TrajectoryRecorder
 from fml.settings import ConfigError, as_dict
@@ -56,11 +57,13 @@ class RunSpec:
     """Seed of the environment and the agent."""
     config: Any
     """The agent's frozen config, overrides applied."""
+    evaluation: Evaluation | None = None
+    """Deterministic evaluation episodes during training (:mod:`fml.experiment.evaluation`)."""
 
     @property
     def identity(self) -> dict[str, Any]:
         """The run's canonical identity payload (:mod:`fml.experiment.identity`)."""
-        return run_identity(self.task, self.agent, self.config, self.steps)
+        return run_identity(self.task, self.agent, self.config, self.steps, self.evaluation)
 
     @property
     def run_id(self) -> str:
@@ -92,6 +95,8 @@ class RunResult:
     timings: dict[str, float] = field(default_factory=dict)
     agent: Any = None
     trajectories: list = field(default_factory=list)
+    evaluations: pd.DataFrame | None = None
+    """With ``spec.evaluation``: one row per evaluation episode (:data:`evaluation.COLUMNS`)."""
 
 
 def check_steps(steps: Any, key: str = "steps") -> int:
@@ -111,10 +116,15 @@ def check_seed(seed: Any, key: str = "seed") -> int:
 
 
 def prepare(
-    agent: str, task: str, steps: int, seed: int, params: Mapping[str, Any] | None = None
-) -> RunSpec:
-    """Validate everything about a run before any compute; raise naming the bad value."""
+    agent: str, task: str, steps: int, seed: int, params: Mapping[str, Any] | None = None,
+    evaluate_at: Any = None, evaluate_episodes: Any = 10,
+) -> RunSpec:  # fmt: skip
+    """Validate everything about a run before any compute; raise naming the bad value.
+    ``evaluate_at`` (steps) and ``evaluate_episodes``: evaluations during training."""
     steps = check_steps(steps)
+    evaluation = None
+    if evaluate_at is not None:
+        evaluation = check_evaluation(evaluate_at, evaluate_episodes, steps)
     seed = check_seed(seed)
     entry = AGENTS.get(agent)
     env_id = check_task(task)
@@ -126,7 +136,8 @@ def prepare(
             entry.meta["check"](config, env)
     finally:
         env.close()
-    return RunSpec(task=env_id, agent=agent, steps=steps, seed=seed, config=config)
+    return RunSpec(task=env_id, agent=agent, steps=steps, seed=seed, config=config,
+                   evaluation=evaluation)  # fmt: skip
 
 
 def agent_rng(seed: int) -> np.random.Generator:
@@ -214,6 +225,11 @@ def run(
         env, spec.steps, spec.seed, progress=progress, desc=f"{spec.agent} on {spec.task}"
     )
     agent = make_agent(spec.agent, recorder, agent_rng(spec.seed), spec.config)
+    evaluator = None
+    if spec.evaluation is not None:
+        evaluator = Evaluator(spec.evaluation, spec.task, spec.agent, spec.seed)
+        evaluator.agent = agent
+        recorder.before_step = evaluator.before_step
     t0 = time.perf_counter()
     ck = None
     learn_kw: dict[str, Any] = {}
@@ -224,6 +240,8 @@ def run(
                           stacklevel=2)  # fmt: skip
         if checkpointing is not None and not keep_agent and hasattr(agent, "checkpoint_state"):
             agent, start_obs, wall_before = _resume(spec, checkpointing, recorder, agent)
+            if evaluator is not None:
+                evaluator.agent = agent
             ck = _checkpointer(spec, checkpointing, recorder, agent, t0, wall_before)
             agent.pause_point = ck
             learn_kw["start_obs"] = start_obs
@@ -231,8 +249,11 @@ def run(
     except BudgetExhausted:
         pass  # agents that overshoot (e.g. rollout-based SB3 ones) stop exactly at the budget
     finally:
+        recorder.before_step = None
         recorder.finish()
         env.close()
+    if evaluator is not None:
+        evaluator.finish(recorder.steps, recorder.evaluations)
     wall = wall_before + time.perf_counter() - t0
     table = pd.DataFrame(recorder.rows, columns=EPISODE_COLUMNS[3:])
     table.insert(0, "seed", spec.seed)
@@ -243,6 +264,8 @@ def run(
     )
     timings = {"env": recorder.env_seconds}
     timings.update(getattr(agent, "timings", dict)())
+    if evaluator is not None:
+        timings["evaluate"] = evaluator.seconds
     if ck is not None:
         timings["checkpoint"] = ck.write_seconds
         timings["checkpoints"] = float(len(ck.written))
@@ -250,6 +273,8 @@ def run(
             timings["resumed_from_seconds"] = wall_before
         checkpoint.clear(checkpointing.folder)  # type: ignore[union-attr]
     result = RunResult(spec=spec, episodes=table, wall_seconds=wall, timings=timings, agent=agent)
+    if evaluator is not None:
+        result.evaluations = Evaluator.table(recorder.evaluations)
     if keep_agent:
         assert traj is not None
         result.trajectories = traj.trajectories

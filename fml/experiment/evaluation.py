@@ -1,0 +1,114 @@
+"""Evaluation returns during training: deterministic episodes of the agent as it stands after N
+training steps, without learning, beside the training-return metric of Table II.
+
+A run with an :class:`Evaluation` plays, after exactly ``N`` training steps for each ``N`` in
+``at`` (every transition up to ``N`` learned from, none after), ``episodes`` deterministic
+episodes of a fresh copy of its task through the agent's ``predict``
+(:func:`fml.experiment.saved.evaluate`). They
+happen at the top of the environment step ``N + 1`` (or at the end of the run, for ``N`` equal to
+the budget): for a DFM agent after its refit on transition ``N``, for stable-baselines3's after
+the gradient steps that follow it. ``predict`` draws from generators of its own and leaves the
+agent as it was, so the training episodes are those of the same run without evaluation
+(tested for every agent). The evaluation environment's first reset is seeded with ``run seed +
+SEED_OFFSET`` at every ``N``, so that the evaluations of one run share their start states.
+
+An evaluation plan is part of a run's identity (a run with evaluations is another result than
+one without; none leaves the identity as it was).
+"""
+
+from __future__ import annotations
+
+import numbers
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import pandas as pd
+
+from fml.settings import ConfigError
+
+SEED_OFFSET = 1_000_000
+"""Evaluation environments are seeded with the run's seed plus this (never a training seed)."""
+
+COLUMNS = ["task", "agent", "seed", "step", "episode", "return", "length"]
+"""Columns of an evaluation table: one row per evaluation episode."""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """When and how a run evaluates its agent."""
+
+    at: tuple[int, ...]
+    """Training steps after which to evaluate (sorted, distinct, each within the budget)."""
+    episodes: int = 10
+    """Deterministic episodes per evaluation."""
+
+    def payload(self) -> dict[str, Any]:
+        """What enters the run's identity."""
+        return {"at": list(self.at), "episodes": self.episodes}
+
+
+def check_evaluation(at: Any, episodes: Any, steps: int, key: str = "evaluate") -> Evaluation:
+    """A validated :class:`Evaluation`, or a :class:`ConfigError` naming ``key``."""
+
+    def is_int(v: Any) -> bool:
+        return isinstance(v, numbers.Integral) and not isinstance(v, bool)
+
+    if isinstance(at, int | str) or not isinstance(at, Iterable):
+        raise ConfigError(f"{key}.at must be a list of step counts, got {at!r}")
+    points = list(at)
+    if not points or not all(is_int(n) and 0 < n <= steps for n in points):
+        raise ConfigError(
+            f"{key}.at must be a list of step counts in 1..{steps} (the budget), got {points!r}"
+        )
+    if sorted(set(points)) != points:
+        raise ConfigError(f"{key}.at must be increasing without repeats, got {points!r}")
+    if not is_int(episodes) or episodes < 1:
+        raise ConfigError(f"{key}.episodes must be a positive integer, got {episodes!r}")
+    return Evaluation(tuple(int(n) for n in points), int(episodes))
+
+
+class Evaluator:
+    """Plays a run's evaluations when its step count reaches each point (the recorder calls
+    :meth:`before_step` at the top of every step, the run calls :meth:`finish` at its end).
+    ``rows`` is kept by the run's recorder, so that checkpoints carry the evaluations so far."""
+
+    def __init__(self, plan: Evaluation, task: str, agent_name: str, seed: int):
+        self.plan = plan
+        self.task = task
+        self.agent_name = agent_name
+        self.seed = seed
+        self.agent: Any = None
+        """The agent to evaluate (set by the run; replaced when it resumes from a checkpoint)."""
+        self.seconds = 0.0
+        """Wall seconds spent evaluating (in this process)."""
+
+    def _evaluate(self, step: int, rows: list[dict[str, Any]]) -> None:
+        from fml.experiment.saved import evaluate
+
+        t0 = time.perf_counter()
+        table = evaluate(self.agent, self.task, self.plan.episodes, self.seed + SEED_OFFSET)
+        self.seconds += time.perf_counter() - t0
+        for r in table.to_dict("records"):
+            rows.append({"task": self.task, "agent": self.agent_name, "seed": self.seed,
+                         "step": step, **r})  # fmt: skip
+
+    def due(self, steps: int, rows: list[dict[str, Any]]) -> bool:
+        done = {r["step"] for r in rows}
+        return steps in self.plan.at and steps not in done
+
+    def before_step(self, steps: int, rows: list[dict[str, Any]]) -> None:
+        """At the top of training step ``steps + 1``: evaluate if ``steps`` is a point."""
+        if self.due(steps, rows):
+            self._evaluate(steps, rows)
+
+    def finish(self, steps: int, rows: list[dict[str, Any]]) -> None:
+        """At the end of the run (``steps`` done): the evaluation at the budget, if asked."""
+        self.before_step(steps, rows)
+
+    @staticmethod
+    def table(rows: list[dict[str, Any]]) -> pd.DataFrame:
+        df = pd.DataFrame(rows, columns=COLUMNS)
+        return df.astype({"seed": "int64", "step": "int64", "episode": "int64",
+                          "length": "int64", "return": float})  # fmt: skip
