@@ -7,6 +7,7 @@
 # steps, not settings): measured on Pendulum at 3,000 steps (one core, beside a sweep), the
 # ensemble variants took 4-5x the faithful run's time (rollouts through 10x the trees), the
 # value variant ~2x; expect ~8-10 core-hours for this file, not the 2.9 it prints.
+# pessimism and optimism are in units of the reward's spread over the data (since 2026-12-17).
 name: beyond-tuning
 tasks: [CartPole-v1, fml/AcrobotHeight-v1, LunarLander-v3, Pendulum-v1, Swimmer-v5]
 agents:
@@ -20,4 +21,5 @@ agents:
 seeds: [100, 101, 102]
 steps: 10000
 store: results/beyond
+evaluate: {at: [5000, 10000], episodes: 10}   # the goal metric: deterministic episodes through predict
 skip_incompatible: true
