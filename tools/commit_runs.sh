@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Commit the paper sweep's finished runs (hourly, and before a session stops): rewrite the flat
+# CSV of every stored episode, carry each unfinished run's newest checkpoint into git
+# (results/paper/carry/, so that the next machine goes on from it), and commit results/paper/.
+#
+#   bash tools/commit_runs.sh ["message"]
+set -euo pipefail
+top=$(git rev-parse --show-toplevel)
+cd "$top"
+py=.venv/bin/python
+$py -m fml store results/paper --csv results/paper/episodes.csv.gz | head -1
+$py -m fml carry save results/paper
+git add -A results/paper
+if git diff --cached --quiet -- results/paper; then
+  echo "nothing new in results/paper"
+  exit 0
+fi
+n=$(ls results/paper/*.parquet 2>/dev/null | wc -l)
+git commit -q -m "${1:-paper runs: $n stored}" -- results/paper
+git log --oneline -1
