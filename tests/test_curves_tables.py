@@ -53,3 +53,33 @@ def test_table2_hand_computed_and_written(tmp_path):
     paths = write_table(t, "table2", tmp_path)
     assert [p.suffix for p in paths] == [".md", ".csv", ".tex"] and all(p.exists() for p in paths)
     assert "tabular" in paths[2].read_text()
+
+
+def test_evaluation_table_scores_each_run_then_resamples_runs():
+    import numpy as np
+    import pandas as pd
+
+    from fml.analysis.tables import evaluation_table
+
+    rows = [("T", "a", 100, s, e, r) for s, rets in ((0, (1.0, 3.0)), (1, (5.0, 7.0)))
+            for e, r in enumerate(rets)]  # fmt: skip
+    rows += [("T", "a", 200, 0, 0, 10.0), ("T", "b", 100, 0, 0, -1.0)]
+    ev = pd.DataFrame(rows, columns=["task", "agent", "step", "seed", "episode", "return"])
+    t = evaluation_table(ev).set_index(["agent", "steps"])
+    assert t.loc[("a", 100), "runs"] == 2 and t.loc[("a", 100), "mean"] == 4.0  # runs 2.0, 6.0
+    assert 2.0 <= t.loc[("a", 100), "ci_low"] < 4.0 < t.loc[("a", 100), "ci_high"] <= 6.0
+    assert t.loc[("a", 200), "mean"] == 10.0 and t.loc[("b", 100), "ci_low"] == -1.0
+    assert np.isfinite(t["mean"]).all()
+
+
+def test_ablation_runs_refuse_a_sweep_run_that_is_no_variant(tmp_path):
+    import pytest
+
+    from fml.experiment.studies import ablation_runs
+    from fml.settings import ConfigError
+
+    f = tmp_path / "s.yaml"
+    f.write_text("tasks: [CartPole-v1]\nagents: {dfm: [{horizon: 7}]}\nseeds: [0]\nsteps: 100\n"
+                 f"store: {tmp_path / 'st'}\nevaluate: {{at: [100], episodes: 1}}\n")  # fmt: skip
+    with pytest.raises(ConfigError, match="none of the variants"):
+        ablation_runs({"faithful": {}}, [], [], 0, [], sweep_file=str(f), compute=False)

@@ -49,6 +49,7 @@ TEACHING = (
     "01_model_accuracy",
     "02_planner_comparison",
     "03_benchmark",
+    "04_beyond_the_paper",
     "05_build_it_yourself",
 )
 

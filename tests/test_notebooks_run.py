@@ -24,6 +24,8 @@ EXPECTED_FIGURES = {
     "02_planner_comparison": ["02_planners.png", "02_rhea_horizon.png"],
     "03_benchmark": ["03_learning_curves.png", "03_learning_curves.pdf", "table2.md", "sample_efficiency.png",
                      "table2.csv", "table2.tex"],
+    "04_beyond_the_paper": ["04_evaluation.png", "04_evaluation.csv", "04_training.csv",
+                            "04_cost.csv"],
     "05_build_it_yourself": ["05_learning_curve.png", "05_episodes.csv", "05_comparison.csv"],
 }  # fmt: skip
 
@@ -82,6 +84,15 @@ def _check_values(name, figs, params):
         ran = table[table["runs"] > 0]
         assert len(ran) == len(table) and ran["last10_mean"].notna().all()
         assert (ran["runs"] == len(params["seeds"])).all()
+    elif name == "04_beyond_the_paper":  # every variant evaluated at every point, once per seed
+        ev = pd.read_csv(figs / "04_evaluation.csv")
+        want = {(t, v, n) for t in params["tasks"] for v in params["variants"]
+                for n in params["evaluate_at"]}  # fmt: skip
+        assert set(zip(ev["task"], ev["agent"], ev["steps"], strict=True)) == want
+        assert (ev["runs"] == len(params["seeds"])).all() and np.isfinite(ev["mean"]).all()
+        cost = pd.read_csv(figs / "04_cost.csv")
+        assert (cost["ms_per_decision"] > 0).all() and len(cost) == len(want) // len(
+            params["evaluate_at"])  # fmt: skip
     elif name == "05_build_it_yourself":  # from scratch = fml, bit for bit
         both = pd.read_csv(figs / "05_comparison.csv")
         assert both["identical"].all() and len(both) >= 3
@@ -90,6 +101,7 @@ def _check_values(name, figs, params):
     meta = json.loads((figs / ("table2.json" if name == "03_benchmark" else
                                {"00_quickstart": "00_episodes.json", "01_model_accuracy":
                                 "01_errors.json", "02_planner_comparison": "02_planners.json",
+                                "04_beyond_the_paper": "04_evaluation.json",
                                 "05_build_it_yourself": "05_episodes.json"}[name])
                        ).read_text())  # fmt: skip
     assert "scale smoke" in meta["stamp"]

@@ -191,9 +191,11 @@ def benchmark_curves(episodes: pd.DataFrame, reference: pd.DataFrame | None = No
     return fig
 
 
-def sample_efficiency_plot(table: pd.DataFrame):
-    """Mean return against training steps (log axis) per task, one line per agent, CI bands
-    (from :func:`fml.analysis.tables.sample_efficiency`)."""
+def sample_efficiency_plot(table: pd.DataFrame,
+                           ylabel: str = "mean return of the last 10 episodes", log: bool = True):  # fmt: skip
+    """Mean return against training steps (log axis unless ``log=False``) per task, one line per
+    agent, CI bands (from :func:`fml.analysis.tables.sample_efficiency` or
+    :func:`~fml.analysis.tables.evaluation_table`)."""
     tasks = list(dict.fromkeys(table["task"]))
     fig, axes = plt.subplots(1, max(len(tasks), 1), figsize=(3.6 * max(len(tasks), 1), 3.4),
                              squeeze=False)  # fmt: skip
@@ -204,10 +206,11 @@ def sample_efficiency_plot(table: pd.DataFrame):
             (line,) = ax.plot(g["steps"], g["mean"], marker="o", ms=3, label=agent)
             ax.fill_between(g["steps"], g["ci_low"], g["ci_high"], color=line.get_color(),
                             alpha=0.15, lw=0)  # fmt: skip
-        ax.set_xscale("log")
+        if log:
+            ax.set_xscale("log")
         ax.set_title(task, fontsize=9)
         ax.set_xlabel("training steps")
-    axes[0][0].set_ylabel("mean return of the last 10 episodes")
+    axes[0][0].set_ylabel(ylabel)
     if len(table):
         axes[0][-1].legend(fontsize=7, frameon=False)
     fig.tight_layout()

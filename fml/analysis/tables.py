@@ -163,6 +163,29 @@ def sample_efficiency(
                                        "ci_high"])  # fmt: skip
 
 
+def evaluation_table(evaluations: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
+    """Mean evaluation return (95% bootstrap CI over runs) per task, agent and training step: a
+    run's score at a step is the mean of its deterministic evaluation episodes there
+    (:mod:`fml.experiment.evaluation`). Columns as :func:`sample_efficiency`'s: task, agent,
+    steps, runs, mean, ci_low, ci_high."""
+    rows = []
+    per_run = evaluations.groupby(["task", "agent", "step", "seed"])["return"].mean()
+    for (task, agent, step), s in per_run.groupby(level=["task", "agent", "step"]):
+        v = s.to_numpy()
+        lo, hi = bootstrap_ci(v, seed=seed)
+        rows.append({"task": task, "agent": agent, "steps": int(step), "runs": len(v),
+                     "mean": float(v.mean()), "ci_low": lo, "ci_high": hi})  # fmt: skip
+    return pd.DataFrame(rows, columns=["task", "agent", "steps", "runs", "mean", "ci_low",
+                                       "ci_high"])  # fmt: skip
+
+
+def cost_table(costs: pd.DataFrame) -> pd.DataFrame:
+    """Mean cost per task and agent over runs: ms per decision, fit seconds (model and value),
+    wall seconds, and the mean planning horizon used (NaN where the horizon is fixed)."""
+    cols = ["ms_per_decision", "fit_s", "wall_s", "horizon_used"]
+    return costs.groupby(["task", "agent"], sort=False)[cols].mean().reset_index()
+
+
 def to_markdown(df: pd.DataFrame, digits: int = 2) -> str:
     """A GitHub-style Markdown table (no extra dependency)."""
 

@@ -141,8 +141,11 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
         where, data = "<dict>", dict(source)
     else:
         where = str(source)
+        path = Path(source)
+        if not path.is_absolute() and not path.exists() and (PROJECT_ROOT / path).exists():
+            path = PROJECT_ROOT / path  # a project path (params/sweeps/...) from any folder
         try:
-            data = yaml.safe_load(Path(source).read_text())
+            data = yaml.safe_load(path.read_text())
         except OSError as exc:
             raise ConfigError(f"{where}: cannot read: {exc}") from exc
         except yaml.YAMLError as exc:

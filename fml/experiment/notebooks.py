@@ -25,6 +25,7 @@ NOTEBOOKS = (
     "01_model_accuracy",
     "02_planner_comparison",
     "03_benchmark",
+    "04_beyond_the_paper",
     "05_build_it_yourself",
 )
 """The study's notebooks, in reading order (one per section of the paper)."""

@@ -22,6 +22,7 @@ from fml.experiment.train import RunResult, prepare, run
 from fml.models import ModelConfig
 from fml.models.evaluation import fit_model, history_at, open_loop_error
 from fml.planners import PLANNERS
+from fml.settings import ConfigError
 from fml.types import Trajectory
 
 # -- tables computed inside notebooks, saved (and reused) beside their figures ----------------------
@@ -312,3 +313,68 @@ def horizon_sweep(
 ) -> pd.DataFrame:
     """The faithful DFM agent with RHEA at several horizons (population kept at 100)."""
     return param_sweep(task, "horizon", [int(h) for h in horizons], steps, seeds)
+
+
+# -- 04 beyond the paper ----------------------------------------------------------------------------
+
+
+def ablation_runs(
+    variants: Mapping[str, Mapping[str, Any]], tasks: Sequence[str], seeds: Sequence[int],
+    steps: int, evaluate_at: Sequence[int], evaluate_episodes: int = 10,
+    store: str = "results/beyond", sweep_file: str = "", compute: bool = True,
+    n_jobs: int | None = None,
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, str]:  # fmt: skip
+    """The DFM agent's variants (label -> parameters) on ``tasks`` x ``seeds``, each run with
+    evaluations during training: ``(episodes, evaluations, costs, summary)``, with the variant's
+    label in the ``agent`` column of each table (so Table II's and the sample-efficiency tools
+    compare variants as they compare agents).
+
+    ``sweep_file`` (a sweep of ``dfm`` variants with ``evaluate``, e.g.
+    ``params/sweeps/beyond-tuning.yaml``) replaces the other settings; its variants are labelled
+    by matching their parameters to ``variants``. ``costs``: one row per run (task, agent, seed,
+    ms per decision, fit seconds, wall seconds, mean horizon used). ``compute=False`` reads the
+    stored runs only and lists the missing ones with their estimated cost."""
+    from fml.experiment.config import load_sweep
+    from fml.experiment.store import ResultsStore
+    from fml.experiment.sweep import estimate_sweep, sweep
+
+    spec: Any = sweep_file or {
+        "tasks": list(tasks), "agents": {"dfm": [dict(v) for v in variants.values()]},
+        "seeds": list(seeds), "steps": int(steps), "store": store,
+        "evaluate": {"at": list(evaluate_at), "episodes": int(evaluate_episodes)},
+    }  # fmt: skip
+    cfg = load_sweep(spec)
+    labels: dict[str, str] = {}
+    for req in cfg.runs:
+        match = [k for k, v in variants.items() if dict(v) == req.params]
+        if req.agent != "dfm" or not match:
+            raise ConfigError(f"{cfg.source}: a run with parameters {req.params} is none of the "
+                              f"variants {list(variants)}")  # fmt: skip
+        labels[req.run_id] = match[0]
+    if compute:
+        summary = sweep(spec, n_jobs=n_jobs).summary()
+    else:
+        summary = estimate_sweep(spec, n_jobs=n_jobs)
+    st = ResultsStore(cfg.store)
+    ids = list(labels)
+    episodes = st.load(ids)
+    evaluations = st.load_evaluations(ids)
+    rows = []
+    for rid in ids:
+        path = st.file(rid)
+        if not path.exists():
+            continue
+        meta = st.read_meta(path)
+        if meta.get("status") != "ok":
+            continue
+        t = meta.get("timings", {})
+        rows.append({"task": meta["task"], "agent": labels[rid], "seed": meta["seed"],
+                     "ms_per_decision": 1000 * t.get("plan", 0.0) / max(t.get("decisions", 1), 1),
+                     "fit_s": t.get("fit", 0.0) + t.get("value_fit", 0.0),
+                     "wall_s": meta.get("wall_seconds"),
+                     "horizon_used": t.get("horizon_used", float("nan"))})  # fmt: skip
+    costs = pd.DataFrame(rows, columns=["task", "agent", "seed", "ms_per_decision", "fit_s",
+                                        "wall_s", "horizon_used"])  # fmt: skip
+    for df in (episodes, evaluations):
+        df["agent"] = df["run_id"].map(labels)
+    return episodes, evaluations, costs, summary

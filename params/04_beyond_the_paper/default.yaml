@@ -1,0 +1,15 @@
+# real but small: every piece on CartPole and the Pendulum, one tuning seed, 2,000 steps
+tasks: [CartPole-v1, Pendulum-v1]
+variants:
+  faithful: {}
+  ensemble: {regressor: extra_trees, regressor_params: {n_estimators: 5}}
+  + pessimism: {regressor: extra_trees, regressor_params: {n_estimators: 5}, pessimism: 0.5}
+  + adaptive horizon: {regressor: extra_trees, regressor_params: {n_estimators: 5}, max_disagreement: 2.0}
+  + value: {value: fitted, value_interval: 500}
+  + exploration: {regressor: extra_trees, regressor_params: {n_estimators: 5}, optimism: 1.0}
+seeds: [100]
+steps: 2000
+evaluate_at: [1000, 2000]
+evaluate_episodes: 5
+store: results/beyond-default
+n_jobs: 2

@@ -1,0 +1,12 @@
+# seconds: the notebook's path end to end (tests)
+tasks: [CartPole-v1]
+variants:
+  faithful: {population: 10, horizon: 5}
+  ensemble: {population: 10, horizon: 5, regressor: extra_trees, regressor_params: {n_estimators: 2}}
+  pessimism: {population: 10, horizon: 5, regressor: extra_trees, regressor_params: {n_estimators: 2}, pessimism: 0.5}
+seeds: [100]
+steps: 300
+evaluate_at: [150, 300]
+evaluate_episodes: 1
+store: results/beyond-smoke
+n_jobs: 1
