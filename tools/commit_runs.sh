@@ -8,7 +8,7 @@ set -euo pipefail
 top=$(git rev-parse --show-toplevel)
 cd "$top"
 py=.venv/bin/python
-$py -m fml store results/paper --csv results/paper/episodes.csv.gz | head -1
+$py -m fml store results/paper --csv results/paper/episodes.csv.gz | sed -n 1p
 $py -m fml carry save results/paper
 git add -A results/paper
 if git diff --cached --quiet -- results/paper; then
