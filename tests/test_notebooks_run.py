@@ -161,3 +161,14 @@ def test_paper_scale_benchmark_regenerates_from_a_stored_fixture_without_computi
     stamp = json.loads((figs / "table2.json").read_text())["stamp"]
     # Table II says which commits made its runs
     assert "scale paper" in stamp and "commits" in stamp
+
+
+def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
+    """04's paper scale reads the tuning sweep: every run of it is one of the notebook's
+    variants (else the notebook would stop), and nothing is computed."""
+    from fml.experiment.studies import ablation_runs
+
+    p = load_params("04_beyond_the_paper", "paper")
+    _, _, _, summary = ablation_runs(p["variants"], [], [], 0, [], sweep_file=p["sweep_file"],
+                                     compute=False)  # fmt: skip
+    assert "90 runs" in summary and "core-hours" in summary  # listed with their cost
