@@ -136,6 +136,17 @@ SAMPLE_EFFICIENCY_STEPS = (5_000, 10_000, 20_000, 50_000, 100_000)
 """Training steps at which :func:`sample_efficiency` scores every run."""
 
 
+AT_STEPS_COLUMNS = ["task", "agent", "steps", "runs", "mean", "ci_low", "ci_high"]
+"""Columns of a table of scores at given training steps (sample efficiency, evaluations)."""
+
+
+def _mean_ci_row(task: str, agent: str, steps: int, values: np.ndarray, seed: int) -> dict:
+    """One row of :data:`AT_STEPS_COLUMNS`: the mean of per-run ``values`` and its 95% CI."""
+    lo, hi = bootstrap_ci(values, seed=seed)
+    return {"task": task, "agent": agent, "steps": int(steps), "runs": len(values),
+            "mean": float(values.mean()), "ci_low": lo, "ci_high": hi}  # fmt: skip
+
+
 def sample_efficiency(
     episodes: pd.DataFrame, at: Sequence[int] = SAMPLE_EFFICIENCY_STEPS, n: int = 10,
     seed: int = 0,
@@ -155,12 +166,8 @@ def sample_efficiency(
             continue
         scores = run_scores(sub, n=n)
         for (task, agent), s in scores.groupby(level=["task", "agent"]):
-            v = s.to_numpy()
-            lo, hi = bootstrap_ci(v, seed=seed)
-            rows.append({"task": task, "agent": agent, "steps": int(S), "runs": len(v),
-                         "mean": float(v.mean()), "ci_low": lo, "ci_high": hi})  # fmt: skip
-    return pd.DataFrame(rows, columns=["task", "agent", "steps", "runs", "mean", "ci_low",
-                                       "ci_high"])  # fmt: skip
+            rows.append(_mean_ci_row(task, agent, S, s.to_numpy(), seed))
+    return pd.DataFrame(rows, columns=AT_STEPS_COLUMNS)
 
 
 def evaluation_table(evaluations: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
@@ -171,12 +178,8 @@ def evaluation_table(evaluations: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
     rows = []
     per_run = evaluations.groupby(["task", "agent", "step", "seed"])["return"].mean()
     for (task, agent, step), s in per_run.groupby(level=["task", "agent", "step"]):
-        v = s.to_numpy()
-        lo, hi = bootstrap_ci(v, seed=seed)
-        rows.append({"task": task, "agent": agent, "steps": int(step), "runs": len(v),
-                     "mean": float(v.mean()), "ci_low": lo, "ci_high": hi})  # fmt: skip
-    return pd.DataFrame(rows, columns=["task", "agent", "steps", "runs", "mean", "ci_low",
-                                       "ci_high"])  # fmt: skip
+        rows.append(_mean_ci_row(task, agent, step, s.to_numpy(), seed))
+    return pd.DataFrame(rows, columns=AT_STEPS_COLUMNS)
 
 
 def cost_table(costs: pd.DataFrame) -> pd.DataFrame:

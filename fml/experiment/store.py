@@ -26,6 +26,7 @@ import os
 import socket
 import time
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -255,17 +256,21 @@ class ResultsStore:
         meta = self._meta_or_warn(p)
         return "corrupt" if meta is None else meta.get("status")
 
-    def load(self, run_ids: list[str] | None = None) -> pd.DataFrame:
-        """All successful runs' episodes as one tidy table (plus ``config_hash``, ``run_id`` and the
-        short ``git_commit`` the run was made from)."""
-        tables = []
+    def _ok_runs(self, run_ids: list[str] | None) -> Iterator[tuple[Path, dict[str, Any]]]:
+        """``(file, metadata)`` of every successful stored run (of ``run_ids``, if given)."""
         wanted = None if run_ids is None else set(run_ids)
         for p in self.files():
             if wanted is not None and p.stem not in wanted:
                 continue
             meta = self._meta_or_warn(p)
-            if meta is None or meta.get("status") != "ok":
-                continue
+            if meta is not None and meta.get("status") == "ok":
+                yield p, meta
+
+    def load(self, run_ids: list[str] | None = None) -> pd.DataFrame:
+        """All successful runs' episodes as one tidy table (plus ``config_hash``, ``run_id`` and the
+        short ``git_commit`` the run was made from)."""
+        tables = []
+        for p, meta in self._ok_runs(run_ids):
             try:
                 df = pq.read_table(p).to_pandas()
             except Exception as exc:  # noqa: BLE001
@@ -286,16 +291,11 @@ class ResultsStore:
         from fml.experiment.evaluation import COLUMNS, Evaluator
 
         tables = []
-        wanted = None if run_ids is None else set(run_ids)
-        for p in self.files():
-            if wanted is not None and p.stem not in wanted:
-                continue
-            meta = self._meta_or_warn(p)
-            if meta is None or meta.get("status") != "ok" or not meta.get("evaluations"):
-                continue
-            df = Evaluator.table(meta["evaluations"])
-            df["run_id"] = p.stem
-            tables.append(df)
+        for p, meta in self._ok_runs(run_ids):
+            if meta.get("evaluations"):
+                df = Evaluator.table(meta["evaluations"])
+                df["run_id"] = p.stem
+                tables.append(df)
         if not tables:
             return pd.DataFrame(columns=COLUMNS + ["run_id"])
         return pd.concat(tables, ignore_index=True)
