@@ -245,3 +245,19 @@ def digest(payload: Mapping[str, Any], length: int = 16) -> str:
     """A short, stable hash of a JSON-able mapping (keys sorted)."""
     blob = json.dumps(payload, sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:length]
+
+
+def restore_fields(obj: Any, state: dict[str, Any]) -> None:
+    """``__setstate__`` of a frozen config dataclass: restore ``state`` (a pickle's) and give
+    every field it lacks (one added after the pickle was written, e.g. by :func:`added`) its
+    default, so that a checkpoint written by an earlier version resumes."""
+    import dataclasses
+
+    for f in dataclasses.fields(obj):
+        if f.name not in state:
+            if f.default is not dataclasses.MISSING:
+                state[f.name] = f.default
+            elif f.default_factory is not dataclasses.MISSING:
+                state[f.name] = f.default_factory()
+    for k, v in state.items():
+        object.__setattr__(obj, k, v)

@@ -120,3 +120,28 @@ def test_a_torn_carried_checkpoint_is_refused(tmp_path, capsys):
     with pytest.raises(checkpoint.CheckpointError, match="torn"):
         carry.restore(store)
     assert not checkpoint.checkpoints(folder)
+
+
+def test_an_agent_pickled_before_later_options_resumes():
+    """A checkpoint of an earlier version (paper-v7) lacks the agent's and configs' later
+    attributes (the value option, shaped worlds, later config fields): they take their off
+    defaults, and the agent goes on (it failed at its first step before)."""
+    from fml.agents import make_agent
+    from fml.envs import make_env
+
+    env = make_env("Pendulum-v1", seed=0)
+    agent = make_agent("dfm", env, 0, {"population": 8, "horizon": 4})
+    env.reset(seed=0)
+    agent.learn(150)
+    for name in ("value", "_since_value", "eval_world"):
+        del agent.__dict__[name]
+    for name in ("value", "pessimism", "max_disagreement"):
+        object.__delattr__(agent.config, name)
+    object.__delattr__(agent.config.model, "incremental_refit")
+    old = pickle.loads(pickle.dumps(agent))
+    assert old.value is None and old.eval_world is old.world and old._since_value == 0
+    assert old.config.value == "none" and old.config.pessimism == 0.0
+    assert old.config.model.incremental_refit is False
+    old.env = env
+    old.learn(120)  # observes, refits and plans as before
+    assert old.model.n == 270

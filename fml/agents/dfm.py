@@ -29,7 +29,7 @@ from fml.models.shaped import ShapedModel, Shaping
 from fml.models.simulator import SimulatorModel
 from fml.models.value import FittedValue, ValueConfig
 from fml.planners import PLANNERS
-from fml.settings import ConfigError, added, apply_overrides, unknown_key_error
+from fml.settings import ConfigError, added, apply_overrides, restore_fields, unknown_key_error
 from fml.types import History, Plan
 
 
@@ -77,6 +77,9 @@ class DFMConfig:
     """The forward model's hyperparameters (set its fields by name, e.g. ``memory=3``)."""
     planner_config: Any = None
     """The planner's hyperparameters (set its fields by name, e.g. ``horizon=20``)."""
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        restore_fields(self, state)  # a checkpoint of an earlier version: later fields' defaults
 
     def __post_init__(self) -> None:
         if self.refit_interval < 1:
@@ -191,6 +194,14 @@ class ForwardModelAgent(StepAgent):
         self.plan_seconds = 0.0
         self.decisions = 0
         self.model_steps = 0
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore a pickled agent (a checkpoint). An agent pickled by an earlier version lacks
+        the attributes of options added since (all off in it): they take their off values."""
+        state.setdefault("value", None)
+        state.setdefault("_since_value", 0)
+        state.setdefault("eval_world", state.get("world"))
+        self.__dict__.update(state)
 
     # -- history -------------------------------------------------------------------------------
     def begin_episode(self, obs: np.ndarray) -> None:

@@ -37,7 +37,7 @@ from sklearn.tree import DecisionTreeClassifier
 from fml.models import trees
 from fml.models.cart import GrownTree, SortedInputs, grow_tree
 from fml.models.regressors import REGRESSORS, make_regressor
-from fml.settings import implementation
+from fml.settings import implementation, restore_fields
 from fml.types import History, Rollout
 
 
@@ -76,6 +76,9 @@ class ModelConfig:
     fit_threads: int = implementation(0)
     """Threads fitting the per-target regressors in parallel (sklearn releases the GIL); 0: one
     per core, at most one per target. Results do not depend on it."""
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        restore_fields(self, state)  # a checkpoint of an earlier version: later fields' defaults
 
     def __post_init__(self) -> None:
         if self.memory < 1:
