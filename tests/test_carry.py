@@ -9,6 +9,7 @@ import shutil
 import numpy as np
 import pandas as pd
 import pytest
+from interrupt import interrupted
 
 from fml.experiment import carry, checkpoint
 from fml.experiment.checkpoint import Checkpointing
@@ -74,16 +75,7 @@ def test_carry_save_restore_resumes_to_identical_episodes(tmp_path):
     spec = prepare("dfm", "LunarLander-v3", 700, 3)
     run_id = "LunarLander-v3__dfm__x__s3"
     folder = store / ".checkpoints" / run_id
-
-    class Stop(Exception):
-        pass
-
-    def stop(agent, step):
-        if step == 520:
-            raise Stop
-
-    with pytest.raises(Stop):
-        run(spec, checkpointing=Checkpointing(folder, every_steps=250), callback=stop)
+    interrupted(spec, folder, 250, 520)
     assert [checkpoint.checkpoint_step(p) for p in checkpoint.checkpoints(folder)] == [250, 500]
     lines = carry.save(store)
     assert len(lines) == 1 and "step 500 carried" in lines[0]

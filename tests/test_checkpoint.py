@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from interrupt import interrupted
 
 from fml.experiment import checkpoint
 from fml.experiment.checkpoint import Checkpointing, RunInterrupted
@@ -88,23 +89,10 @@ def test_sigkill_after_second_checkpoint_then_resume_gives_identical_episodes(
     assert timings["resumed_from_seconds"] > 0
 
 
-class _Stop(Exception):
-    pass
-
-
-def _interrupted(spec, folder, every, at):
-    def stop(agent, step):
-        if step == at:
-            raise _Stop
-
-    with pytest.raises(_Stop):
-        run(spec, checkpointing=Checkpointing(folder, every_steps=every), callback=stop)
-
-
 def test_torn_checkpoint_falls_back_to_the_previous_one(tmp_path):
     spec = prepare("dfm", "CartPole-v1", 900, 3)
     want = run(spec).episodes
-    _interrupted(spec, tmp_path, 200, 650)
+    interrupted(spec, tmp_path, 200, 650)
     files = checkpoint.checkpoints(tmp_path)
     assert [checkpoint.checkpoint_step(p) for p in files] == [400, 600]
     data = files[-1].read_bytes()
@@ -121,7 +109,7 @@ def test_torn_checkpoint_falls_back_to_the_previous_one(tmp_path):
 
 def test_resume_with_another_config_is_refused_naming_the_keys(tmp_path):
     spec = prepare("dfm", "CartPole-v1", 600, 3)
-    _interrupted(spec, tmp_path, 200, 450)
+    interrupted(spec, tmp_path, 200, 450)
     other = prepare("dfm", "CartPole-v1", 600, 3, {"horizon": 20, "memory": 3})
     with pytest.raises(ConfigError, match=r"horizon.*memory|memory.*horizon"):
         run(other, checkpointing=Checkpointing(tmp_path, every_steps=200))

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
+from interrupt import interrupted
 
 from fml.agents import AGENTS
 from fml.experiment.checkpoint import Checkpointing
@@ -60,16 +61,7 @@ def test_an_evaluation_is_the_agent_trained_for_exactly_that_many_steps():
 def test_evaluations_survive_an_interruption(tmp_path):
     spec = prepare("dfm", "CartPole-v1", 900, 3, evaluate_at=[300, 800], evaluate_episodes=2)
     want = run(spec)
-
-    class Stop(Exception):
-        pass
-
-    def stop(agent, step):
-        if step == 650:
-            raise Stop
-
-    with pytest.raises(Stop):
-        run(spec, checkpointing=Checkpointing(tmp_path, every_steps=200), callback=stop)
+    interrupted(spec, tmp_path, 200, 650)
     got = run(spec, checkpointing=Checkpointing(tmp_path, every_steps=200))
     pd.testing.assert_frame_equal(got.episodes, want.episodes)
     pd.testing.assert_frame_equal(got.evaluations, want.evaluations)
