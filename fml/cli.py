@@ -214,14 +214,18 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     store = Path(args.store).resolve() if args.store else None
     if args.estimate:
-        print(estimate_sweep(args.file, store=store, n_jobs=args.n_jobs, agents=args.agents))
+        print(
+            estimate_sweep(
+                args.file, store=store, n_jobs=args.n_jobs, agents=args.agents, tasks=args.tasks
+            )
+        )
         return 0
     deadline = parse_deadline(args.deadline) if args.deadline else None
     report = sweep(args.file, store=store, n_jobs=args.n_jobs, scheduler=args.scheduler,
                    progress=not args.quiet, deadline=deadline,
                    checkpoint_every=parse_every(args.checkpoint_every)
                    if args.checkpoint_every else None, partial=args.partial,
-                   agents=args.agents)  # fmt: skip
+                   agents=args.agents, tasks=args.tasks)  # fmt: skip
     print(report.summary())
     return 0 if report.ok else 1
 
@@ -332,6 +336,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--agents",
         type=lambda t: [a for a in t.split(",") if a],
         help="only these agents' runs, comma-separated (e.g. dfm or dqn,sarsa)",
+    )
+    w.add_argument(
+        "--tasks",
+        type=lambda t: [a for a in t.split(",") if a],
+        help="only these tasks' runs, comma-separated (e.g. CartPole-v1,Pendulum-v1)",
     )
     w.add_argument("--partial", action="store_true",
                    help="with --deadline: start runs even if they cannot end by then (they "

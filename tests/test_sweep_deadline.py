@@ -82,3 +82,15 @@ def test_agents_filter_keeps_run_ids_and_names_an_unknown_agent():
     assert only_agents(cfg, None) is cfg
     with pytest.raises(ConfigError, match="dqn"):
         only_agents(cfg, ["dqn"])
+
+
+def test_tasks_filter_keeps_run_ids_and_names_a_misspelled_task():
+    from fml.experiment.sweep import only_agents
+
+    cfg = load_sweep({"tasks": ["CartPole-v1", "Pendulum-v1"], "agents": {"random": {}},
+                      "seeds": [0, 1], "steps": 10})  # fmt: skip
+    pend = only_agents(cfg, None, ["Pendulum-v1"])
+    assert {r.task for r in pend.runs} == {"Pendulum-v1"} and len(pend.runs) == 2
+    assert {r.run_id for r in pend.runs} <= {r.run_id for r in cfg.runs}
+    with pytest.raises(ConfigError, match="did you mean 'Pendulum-v1'"):
+        only_agents(cfg, None, ["Pendulum-v2"])

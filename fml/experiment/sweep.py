@@ -16,6 +16,7 @@ progress and left; the next invocation continues.
 
 from __future__ import annotations
 
+import difflib
 import multiprocessing as mp
 import os
 import signal
@@ -258,6 +259,7 @@ def sweep(
     checkpoint_every: tuple[int | None, float] | None = None,
     partial: bool = False,
     agents: Sequence[str] | None = None,
+    tasks: Sequence[str] | None = None,
 ) -> SweepReport:
     """Run (or resume) the sweep in ``source``; arguments given here win over the file's.
 
@@ -268,15 +270,15 @@ def sweep(
     in ``report.left``, stopped ones in ``report.interrupted``. SIGTERM stops the same way, at once.
     ``checkpoint_every``: ``(steps, seconds)`` as ``train --checkpoint-every`` parses it;
     ``(0, 0)`` turns checkpoints off; None: the file's ``checkpoint_every``, else every 5 min.
-    ``agents``: run only these agents' runs of the sweep (the same run ids; e.g. one process
-    per group of agents on a shared store).
+    ``agents``, ``tasks``: run only these agents' (tasks') runs of the sweep (the same run ids;
+    e.g. one process per group of agents on a shared store).
     """
     import fml
 
     if not fml.CPU_PINNED:
         raise RuntimeError("FML_CPU_PIN=off: runs would not match stored runs; sweeps refuse it")
     cfg = only_agents(load_sweep(source, store=str(store) if store else None, n_jobs=n_jobs,
-                                 scheduler=scheduler), agents)  # fmt: skip
+                                 scheduler=scheduler), agents, tasks)  # fmt: skip
     st = ResultsStore(cfg.store)
     st.clean_partial()
     report = SweepReport(cfg)
@@ -345,29 +347,38 @@ def sweep(
     return report
 
 
-def only_agents(cfg: SweepConfig, agents: Sequence[str] | None) -> SweepConfig:
-    """``cfg`` with only the runs of ``agents`` (None: all); an agent the sweep lacks is an error
-    naming it."""
-    if not agents:
-        return cfg
-    have = sorted({r.agent for r in cfg.runs})
-    for a in agents:
-        if a not in have:
-            raise ConfigError(f"--agents: {a!r} is not an agent of sweep {cfg.name!r}; "
-                              f"its agents: {', '.join(have)}")  # fmt: skip
-    return replace(cfg, runs=tuple(r for r in cfg.runs if r.agent in set(agents)))
+def only_agents(
+    cfg: SweepConfig, agents: Sequence[str] | None, tasks: Sequence[str] | None = None
+) -> SweepConfig:
+    """``cfg`` with only the runs of ``agents`` and ``tasks`` (None: all); an agent or task the
+    sweep lacks is an error naming it. The runs keep their ids: a subset run now and the rest
+    run later fill the same store."""
+    for flag, wanted, have in (
+        ("--agents", agents, sorted({r.agent for r in cfg.runs})),
+        ("--tasks", tasks, sorted({r.task for r in cfg.runs})),
+    ):
+        for name in wanted or ():
+            if name not in have:
+                close = difflib.get_close_matches(name, have, n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise ConfigError(f"{flag}: {name!r} is not {flag[2:-1]} of sweep {cfg.name!r}"
+                                  f"{hint}; its {flag[2:]}: {', '.join(have)}")  # fmt: skip
+    runs = tuple(r for r in cfg.runs if (not agents or r.agent in set(agents))
+                 and (not tasks or r.task in set(tasks)))  # fmt: skip
+    return cfg if len(runs) == len(cfg.runs) else replace(cfg, runs=runs)
 
 
 def estimate_sweep(
     source: str | Path | Mapping[str, Any], store: str | Path | None = None,
     n_jobs: int | None = None, agents: Sequence[str] | None = None,
+    tasks: Sequence[str] | None = None,
 ) -> str:  # fmt: skip
     """A printable estimate of a sweep's cost: per cell, the runs still to do, hours per run and
     core-hours, where each estimate comes from; the totals and the wall time on the workers."""
     from fml.experiment.cost import estimate_table, makespan
 
     cfg = only_agents(load_sweep(source, store=str(store) if store else None, n_jobs=n_jobs),
-                      agents)  # fmt: skip
+                      agents, tasks)  # fmt: skip
     st = ResultsStore(cfg.store)
     stored = store_index([cfg.store])
     todo = [r for r in cfg.runs if st.status(r.run_id) != "ok"]

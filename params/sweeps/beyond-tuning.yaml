@@ -2,6 +2,7 @@
 # seeds (100-102), to choose the dfm_plus preset's settings; the preset is then reported on
 # seeds 0-4 (another file), never on the seeds it was tuned on.
 #   python -m fml sweep params/sweeps/beyond-tuning.yaml --estimate
+#   python -m fml sweep params/sweeps/beyond-tuning.yaml --tasks CartPole-v1,Pendulum-v1  (a slice)
 # Each entry under dfm is one variant (a run identity of its own); ensembles are 5 extra trees
 # (the rollout cost is linear in members: docs/beyond-the-paper.md, "What the ensembles cost").
 # --estimate prices every variant as the faithful agent (its cost law knows task, agent and
@@ -19,6 +20,8 @@ agents:
     - {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, max_disagreement: 2.0}
     - {fit_threads: 1, value: fitted, value_interval: 500}
     - {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, optimism: 1.0}
+    # a candidate preset: the ensemble, pessimism when acting on the evaluation, optimism in training
+    - {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, pessimism: 1.0, optimism: 1.0}
 seeds: [100, 101, 102]
 steps: 10000
 store: results/beyond
