@@ -14,6 +14,7 @@ from fml.types import Agent
 # small settings that keep every agent's contract run to seconds
 TINY = {
     "dfm": {"population": 10, "horizon": 5},
+    "dfm_plus": {"population": 10, "horizon": 5},
     "sac": {"net_arch": [32, 32], "batch_size": 32, "learning_starts": 100},
 }
 
@@ -87,7 +88,7 @@ def test_evaluate_policy_works_on_every_agent(agent, task):
 @pytest.mark.parametrize("agent, task", CASES)
 def test_predict_is_reproducible_and_reads_the_observation(agent, task):
     # the faithful DFM agent: a tiny planner's scores tie, so its argmax ignores the state
-    trained = _trained(agent, task, params={} if agent == "dfm" else None).agent
+    trained = _trained(agent, task, params={} if agent in ("dfm", "dfm_plus") else None).agent
     env = make_env(task)
     obs = _probe_observations(task)
     start = np.ones(1, bool)

@@ -20,6 +20,7 @@ from fml.settings import ConfigError
 CASES = {
     "random": ("CartPole-v1", 300, [100, 300]),
     "dfm": ("Pendulum-v1", 450, [250, 450]),
+    "dfm_plus": ("CartPole-v1", 450, [250, 450], {"population": 10, "horizon": 5}),
     "dqn": ("CartPole-v1", 400, [200]),
     "sarsa": ("CartPole-v1", 400, [200]),
     "cem": ("CartPole-v1", 800, [400]),

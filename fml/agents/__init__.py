@@ -16,7 +16,13 @@ import gymnasium as gym
 import numpy as np
 
 from fml.agents.cem import CEMAgent, CEMAgentConfig
-from fml.agents.dfm import DFMConfig, ForwardModelAgent, check_for_env, configure
+from fml.agents.dfm import (
+    DFMConfig,
+    ForwardModelAgent,
+    check_for_env,
+    configure,
+    configure_plus,
+)
 from fml.agents.naf import NAFAgent, NAFConfig
 from fml.agents.random import RandomAgent, RandomConfig
 from fml.agents.sarsa import SarsaAgent, SarsaConfig
@@ -39,6 +45,10 @@ AGENTS.register("random", RandomAgent, RandomConfig, "uniform random actions; no
 AGENTS.register("dfm", ForwardModelAgent, DFMConfig,
                 "forward model learning: decomposed decision-tree model + RHEA (the paper's agent)",
                 configure=configure, check=check_for_env, spaces=("discrete", "box"))  # fmt: skip
+AGENTS.register("dfm_plus", ForwardModelAgent, DFMConfig,
+                "DFM beyond the paper: an ensemble model, confidence-aware planning "
+                "(the preset fml.agents.dfm.DFM_PLUS)",
+                configure=configure_plus, check=check_for_env, spaces=("discrete", "box"))  # fmt: skip
 AGENTS.register("dqn", make_dqn, DQNConfig,
                 "DQN (stable-baselines3) configured like the original, Boltzmann exploration",
                 torch=True, spaces=("discrete",))  # fmt: skip

@@ -153,6 +153,25 @@ def configure(params: Mapping[str, Any]) -> DFMConfig:
         raise ConfigError(f"dfm: {exc}") from exc
 
 
+DFM_PLUS: dict[str, Any] = {
+    "regressor": "extra_trees",
+    "regressor_params": {"n_estimators": 5},
+    "pessimism": 1.0,
+    "optimism": 1.0,
+}
+"""The ``dfm_plus`` preset: flat DFM parameters over the faithful defaults (docs/beyond-the-paper.md
+says how it was chosen, on tuning seeds 100-102 of ``params/sweeps/beyond-tuning.yaml``, and
+what it reached on seeds 0-4). Parameters given with it win (``--set pessimism=0``)."""
+
+
+def configure_plus(params: Mapping[str, Any]) -> DFMConfig:
+    """:func:`configure` on the :data:`DFM_PLUS` preset overridden by ``params``."""
+    try:
+        return configure({**DFM_PLUS, **dict(params)})
+    except ConfigError as exc:
+        raise ConfigError(str(exc).replace("dfm", "dfm_plus", 1)) from None
+
+
 class ForwardModelAgent(StepAgent):
     """Learns a decomposed forward model while acting, and plans every step with it.
 
