@@ -30,13 +30,16 @@ class Entry(Generic[T]):
     """One line for listings."""
     meta: Mapping[str, Any] = field(default_factory=dict)
     """Registry-specific facts (e.g. which action spaces an agent supports)."""
-    configure: Callable[[Mapping[str, Any]], Any] | None = None
-    """Optional custom ``params -> config`` (default: overrides on ``config_cls()``)."""
+    configure: Callable[..., Any] | None = None
+    """Optional custom ``(params, space) -> config`` (default: overrides on ``config_cls()``);
+    ``space`` is the task's action-space kind (``"discrete"``, ``"box"``) where known, else
+    None (a preset may differ by it)."""
 
-    def make_config(self, params: Mapping[str, Any] | None = None) -> Any:
-        """The item's config with ``params`` applied; unknown keys raise naming the key."""
+    def make_config(self, params: Mapping[str, Any] | None = None, space: str | None = None) -> Any:
+        """The item's config with ``params`` applied; unknown keys raise naming the key.
+        ``space``: the action-space kind of the task it will act in, where known."""
         if self.configure is not None:
-            return self.configure(dict(params or {}))
+            return self.configure(dict(params or {}), space)
         return apply_overrides(self.config_cls(), params, where=f"{self.name}")
 
 

@@ -74,3 +74,19 @@ def test_faithful_agent_learns_cartpole_within_5000_steps():
     rand = train("random", "CartPole-v1", 5000, seed=0)["return"].mean()
     assert last5 >= 150, last5
     assert rand < 40
+
+
+def test_dfm_plus_preset_follows_the_action_space_and_gives_way_to_params():
+    from fml.agents.dfm import DFM_PLUS, configure_plus
+    from fml.experiment.config import load_sweep
+
+    box, discrete = configure_plus({}, "box"), configure_plus({}, "discrete")
+    assert box.planner == DFM_PLUS["box"]["planner"] and box.planner_config.iterations == 4
+    assert discrete.planner == "rhea" and discrete.model.regressor == "extra_trees"
+    assert configure_plus({"pessimism": 0.0}, "discrete").pessimism == 0.0  # params win
+    with pytest.raises(ConfigError, match="dfm_plus.*horizn"):
+        configure_plus({"horizn": 3})
+    cfg = load_sweep({"tasks": ["CartPole-v1", "Pendulum-v1"], "agents": {"dfm_plus": {}},
+                      "seeds": [0], "steps": 100})  # fmt: skip
+    planners = {r.task: r.config["planner"] for r in cfg.runs}
+    assert planners == {"CartPole-v1": "rhea", "Pendulum-v1": "cem"}

@@ -98,7 +98,8 @@ def make_agent(
     """Build agent ``name`` on ``env``; ``params`` is a dict of overrides or a ready config."""
     entry = AGENTS.get(name)
     check_agent_for(name, env.action_space)
-    config = params if isinstance(params, entry.config_cls) else entry.make_config(params)
+    config = (params if isinstance(params, entry.config_cls)
+              else entry.make_config(params, space_kind(env.action_space)))  # fmt: skip
     if "check" in entry.meta:
         entry.meta["check"](config, env)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)

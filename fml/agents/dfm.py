@@ -123,8 +123,9 @@ _AGENT_KEYS = [
 _MODEL_KEYS = [f.name for f in dataclasses.fields(ModelConfig)]
 
 
-def configure(params: Mapping[str, Any]) -> DFMConfig:
-    """Split flat ``params`` between the agent, its model and its planner; build the config."""
+def configure(params: Mapping[str, Any], space: str | None = None) -> DFMConfig:
+    """Split flat ``params`` between the agent, its model and its planner; build the config
+    (``space``, the task's action-space kind, is not needed: the faithful agent is one for all)."""
     params = dict(params)
     planner = params.pop("planner", "rhea")
     entry = PLANNERS.get(planner)
@@ -153,21 +154,26 @@ def configure(params: Mapping[str, Any]) -> DFMConfig:
         raise ConfigError(f"dfm: {exc}") from exc
 
 
-DFM_PLUS: dict[str, Any] = {
-    "regressor": "extra_trees",
-    "regressor_params": {"n_estimators": 5},
-    "pessimism": 1.0,
-    "optimism": 1.0,
+DFM_PLUS: dict[str, dict[str, Any]] = {
+    "box": {"planner": "cem", "iterations": 4, "population": 50},
+    "discrete": {"regressor": "extra_trees", "regressor_params": {"n_estimators": 5},
+                 "pessimism": 1.0},
 }
-"""The ``dfm_plus`` preset: flat DFM parameters over the faithful defaults (docs/beyond-the-paper.md
-says how it was chosen, on tuning seeds 100-102 of ``params/sweeps/beyond-tuning.yaml``, and
-what it reached on seeds 0-4). Parameters given with it win (``--set pessimism=0``)."""
+"""The ``dfm_plus`` preset: flat DFM parameters over the faithful defaults, by the task's kind of
+actions (one rule for any task, nothing per task). docs/beyond-the-paper.md ("The dfm_plus
+preset") says how it was chosen, on tuning seeds 100-102 of ``params/sweeps/beyond-tuning.yaml``
+and probes, and what it reached on seeds 0-4 (``params/sweeps/beyond-goals.yaml``). Parameters
+given with it win (``--set pessimism=0``)."""
 
 
-def configure_plus(params: Mapping[str, Any]) -> DFMConfig:
-    """:func:`configure` on the :data:`DFM_PLUS` preset overridden by ``params``."""
+def configure_plus(params: Mapping[str, Any], space: str | None = None) -> DFMConfig:
+    """:func:`configure` on the :data:`DFM_PLUS` preset for ``space`` overridden by ``params``;
+    with no ``space`` (validating params before a task is known) each preset is checked and the
+    discrete one returned."""
     try:
-        return configure({**DFM_PLUS, **dict(params)})
+        if space is None:
+            configure({**DFM_PLUS["box"], **dict(params)})
+        return configure({**DFM_PLUS[space or "discrete"], **dict(params)})
     except ConfigError as exc:
         raise ConfigError(str(exc).replace("dfm", "dfm_plus", 1)) from None
 

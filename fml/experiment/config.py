@@ -245,10 +245,11 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
                         raise _err(where, key, f"agent {name!r} cannot act in {t} ({kinds[t]})")
                     skipped.append(f"{name} on {t} ({kinds[t]} actions)")
                     continue
-                ident = run_identity(t, name, config, steps, evaluation)
+                task_config = entry.make_config(dict(params), kinds[t])  # a preset by actions
+                ident = run_identity(t, name, task_config, steps, evaluation)
                 for s in seeds_by_agent.get(name, seeds_by_agent["default"]):
-                    runs.append(RunRequest(t, name, dict(params), as_dict(config), s, steps, ident,
-                                           evaluation))  # fmt: skip
+                    runs.append(RunRequest(t, name, dict(params), as_dict(task_config), s, steps,
+                                           ident, evaluation))  # fmt: skip
     store = Path(data.get("store") or RESULTS_DIR)
     if not store.is_absolute():
         store = PROJECT_ROOT / store

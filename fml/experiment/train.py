@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fml.agents import AGENTS, check_agent_for, make_agent
+from fml.agents import AGENTS, check_agent_for, make_agent, space_kind
 from fml.envs import check_task, make_env
 from fml.experiment import checkpoint
 from fml.experiment.evaluation import Evaluation, Evaluator, check_evaluation
@@ -128,10 +128,11 @@ def prepare(
     seed = check_seed(seed)
     entry = AGENTS.get(agent)
     env_id = check_task(task)
-    config = entry.make_config(params)
+    config = entry.make_config(params)  # bad keys fail before an environment is made
     env = make_env(env_id)
     try:
         check_agent_for(agent, env.action_space)
+        config = entry.make_config(params, space_kind(env.action_space))
         if "check" in entry.meta:
             entry.meta["check"](config, env)
     finally:
