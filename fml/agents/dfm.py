@@ -156,8 +156,11 @@ def configure(params: Mapping[str, Any], space: str | None = None) -> DFMConfig:
 
 DFM_PLUS: dict[str, dict[str, Any]] = {
     "box": {"planner": "cem", "iterations": 4, "population": 50},
-    "discrete": {"regressor": "extra_trees", "regressor_params": {"n_estimators": 5},
-                 "pessimism": 1.0},
+    "discrete": {
+        "regressor": "extra_trees",
+        "regressor_params": {"n_estimators": 5},
+        "pessimism": 1.0,
+    },
 }
 """The ``dfm_plus`` preset: flat DFM parameters over the faithful defaults, by the task's kind of
 actions (one rule for any task, nothing per task). docs/beyond-the-paper.md ("The dfm_plus

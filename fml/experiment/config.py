@@ -236,7 +236,7 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
             raise _err(where, key, f"expected a mapping or a list of mappings, got {variants!r}")
         for params in variants:
             try:
-                config = entry.make_config(dict(params))
+                entry.make_config(dict(params))  # bad keys: one error, before any task
             except ConfigError as exc:
                 raise _err(where, key, str(exc)) from None
             for t in task_ids:
@@ -245,7 +245,10 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
                         raise _err(where, key, f"agent {name!r} cannot act in {t} ({kinds[t]})")
                     skipped.append(f"{name} on {t} ({kinds[t]} actions)")
                     continue
-                task_config = entry.make_config(dict(params), kinds[t])  # a preset by actions
+                try:
+                    task_config = entry.make_config(dict(params), kinds[t])  # a preset by actions
+                except ConfigError as exc:
+                    raise _err(where, key, f"{t}: {exc}") from None
                 ident = run_identity(t, name, task_config, steps, evaluation)
                 for s in seeds_by_agent.get(name, seeds_by_agent["default"]):
                     runs.append(RunRequest(t, name, dict(params), as_dict(task_config), s, steps,
