@@ -46,8 +46,8 @@ AGENTS.register("dfm", ForwardModelAgent, DFMConfig,
                 "forward model learning: decomposed decision-tree model + RHEA (the paper's agent)",
                 configure=configure, check=check_for_env, spaces=("discrete", "box"))  # fmt: skip
 AGENTS.register("dfm_plus", ForwardModelAgent, DFMConfig,
-                "DFM beyond the paper: an ensemble model, confidence-aware planning "
-                "(the preset fml.agents.dfm.DFM_PLUS)",
+                "DFM beyond the paper, a preset by kind of actions: iCEM on box actions, an "
+                "ensemble with pessimism on discrete ones (fml.agents.dfm.DFM_PLUS)",
                 configure=configure_plus, check=check_for_env, spaces=("discrete", "box"))  # fmt: skip
 AGENTS.register("dqn", make_dqn, DQNConfig,
                 "DQN (stable-baselines3) configured like the original, Boltzmann exploration",

@@ -361,7 +361,7 @@ def only_agents(
             if name not in have:
                 close = difflib.get_close_matches(name, have, n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
-                raise ConfigError(f"{flag}: {name!r} is not {flag[2:-1]} of sweep {cfg.name!r}"
+                raise ConfigError(f"{flag}: {name!r} is not in sweep {cfg.name!r}"
                                   f"{hint}; its {flag[2:]}: {', '.join(have)}")  # fmt: skip
     runs = tuple(r for r in cfg.runs if (not agents or r.agent in set(agents))
                  and (not tasks or r.task in set(tasks)))  # fmt: skip
