@@ -46,7 +46,7 @@ def _print_fields(rows, indent: str = "    ") -> None:
 
 def _cmd_agents(args: argparse.Namespace) -> int:
     from fml.agents import AGENTS
-    from fml.agents.dfm import DFM_PLUS, DFMConfig
+    from fml.agents.dfm import DFMConfig
     from fml.models import ModelConfig
     from fml.planners import PLANNERS
     from fml.settings import describe
@@ -54,8 +54,8 @@ def _cmd_agents(args: argparse.Namespace) -> int:
     for entry in AGENTS:
         spaces = ", ".join(entry.meta.get("spaces", ()))
         print(f"{entry.name}: {entry.description} [{spaces}]")
-        if entry.name == "dfm_plus":
-            print(f"  dfm's parameters, preset: {DFM_PLUS}")
+        if "preset" in entry.meta:
+            print(f"  {entry.config_cls.__name__}'s parameters, preset: {entry.meta['preset']}")
         elif entry.config_cls is DFMConfig:
             rows = [r for r in describe(DFMConfig) if r[0] not in ("model", "planner_config")]
             _print_fields(rows)

@@ -3,7 +3,8 @@
 ``make_agent(name, env, seed, params)`` builds any registered agent. Each entry's
 ``meta["spaces"]`` says which action spaces it supports ("discrete", "box"); ``meta["check"]``
 (optional) validates a config against a task before any compute; ``meta["identity"]`` (optional)
-gives a run's identity payload where the config alone does not, and ``meta["torch"]`` marks the
+gives a run's identity payload where the config alone does not, ``meta["preset"]`` (optional) the
+parameters a preset sets over another agent's defaults, and ``meta["torch"]`` marks the
 agents whose results depend on torch's CPU code paths (see :mod:`fml.experiment.identity`).
 """
 
@@ -17,6 +18,7 @@ import numpy as np
 
 from fml.agents.cem import CEMAgent, CEMAgentConfig
 from fml.agents.dfm import (
+    DFM_PLUS,
     DFMConfig,
     ForwardModelAgent,
     check_for_env,
@@ -48,7 +50,8 @@ AGENTS.register("dfm", ForwardModelAgent, DFMConfig,
 AGENTS.register("dfm_plus", ForwardModelAgent, DFMConfig,
                 "DFM beyond the paper, a preset by kind of actions: iCEM on box actions, an "
                 "ensemble with pessimism on discrete ones (fml.agents.dfm.DFM_PLUS)",
-                configure=configure_plus, check=check_for_env, spaces=("discrete", "box"))  # fmt: skip
+                configure=configure_plus, check=check_for_env, spaces=("discrete", "box"),
+                preset=DFM_PLUS)  # fmt: skip
 AGENTS.register("dqn", make_dqn, DQNConfig,
                 "DQN (stable-baselines3) configured like the original, Boltzmann exploration",
                 torch=True, spaces=("discrete",))  # fmt: skip

@@ -123,9 +123,10 @@ _AGENT_KEYS = [
 _MODEL_KEYS = [f.name for f in dataclasses.fields(ModelConfig)]
 
 
-def configure(params: Mapping[str, Any], space: str | None = None) -> DFMConfig:
+def configure(params: Mapping[str, Any], space: str | None = None, name: str = "dfm") -> DFMConfig:
     """Split flat ``params`` between the agent, its model and its planner; build the config
-    (``space``, the task's action-space kind, is not needed: the faithful agent is one for all)."""
+    (``space``, the task's action-space kind, is not needed: the faithful agent is one for all;
+    ``name``: the agent named in errors)."""
     params = dict(params)
     planner = params.pop("planner", "rhea")
     entry = PLANNERS.get(planner)
@@ -139,19 +140,19 @@ def configure(params: Mapping[str, Any], space: str | None = None) -> DFMConfig:
         elif key in planner_keys:
             planner_p[key] = value
         else:
-            raise unknown_key_error(key, _AGENT_KEYS + _MODEL_KEYS + planner_keys, "dfm")
+            raise unknown_key_error(key, _AGENT_KEYS + _MODEL_KEYS + planner_keys, name)
     try:
-        model = apply_overrides(ModelConfig(), model_p, where="dfm (model)")
-        planner_config = apply_overrides(entry.config_cls(), planner_p, where=f"dfm ({planner})")
+        model = apply_overrides(ModelConfig(), model_p, where=f"{name} (model)")
+        planner_config = apply_overrides(entry.config_cls(), planner_p, where=f"{name} ({planner})")
         return apply_overrides(
             DFMConfig(planner=planner, model=model, planner_config=planner_config),
             agent_p,
-            where="dfm",
+            where=name,
         )
     except ValueError as exc:
         if isinstance(exc, ConfigError):
             raise
-        raise ConfigError(f"dfm: {exc}") from exc
+        raise ConfigError(f"{name}: {exc}") from exc
 
 
 DFM_PLUS: dict[str, dict[str, Any]] = {
@@ -173,12 +174,9 @@ def configure_plus(params: Mapping[str, Any], space: str | None = None) -> DFMCo
     """:func:`configure` on the :data:`DFM_PLUS` preset for ``space`` overridden by ``params``;
     with no ``space`` (validating params before a task is known) each preset is checked and the
     discrete one returned."""
-    try:
-        if space is None:
-            configure({**DFM_PLUS["box"], **dict(params)})
-        return configure({**DFM_PLUS[space or "discrete"], **dict(params)})
-    except ConfigError as exc:
-        raise ConfigError(str(exc).replace("dfm", "dfm_plus", 1)) from None
+    if space is None:
+        configure({**DFM_PLUS["box"], **dict(params)}, name="dfm_plus")
+    return configure({**DFM_PLUS[space or "discrete"], **dict(params)}, name="dfm_plus")
 
 
 class ForwardModelAgent(StepAgent):
