@@ -83,3 +83,55 @@ def test_ablation_runs_refuse_a_sweep_run_that_is_no_variant(tmp_path):
                  f"store: {tmp_path / 'st'}\nevaluate: {{at: [100], episodes: 1}}\n")  # fmt: skip
     with pytest.raises(ConfigError, match="none of the variants"):
         ablation_runs({"faithful": {}}, [], [], 0, [], sweep_file=str(f), compute=False)
+
+
+def test_ablation_variants_may_name_another_agent(tmp_path):
+    """A variant's "agent" key runs that agent; its runs are labelled by (agent, parameters), so
+    the same parameters under two agents are two variants."""
+    from fml.experiment.studies import ablation_runs
+
+    f = tmp_path / "s.yaml"
+    f.write_text("tasks: [CartPole-v1]\nagents: {dfm: {horizon: 7}, dfm_plus: {horizon: 7}}\n"
+                 f"seeds: [0]\nsteps: 100\nstore: {tmp_path / 'st'}\n"
+                 "evaluate: {at: [100], episodes: 1}\n")  # fmt: skip
+    variants = {"faithful": {"horizon": 7}, "plus": {"agent": "dfm_plus", "horizon": 7}}
+    _, _, _, summary = ablation_runs(variants, [], [], 0, [], sweep_file=str(f), compute=False)
+    assert "2 runs" in summary
+
+
+def test_goal_table_pairs_seeds_and_measures_the_shortfall():
+    import numpy as np
+    import pandas as pd
+
+    from fml.analysis.tables import goal_table
+
+    # per seed (mean of its episodes): plus 10, 20, 30 ; base 5, 25, 15 at step 100
+    rows = [
+        ("T", "plus", 100, s, e, r)
+        for s, rets in ((0, (8.0, 12.0)), (1, (20.0,)), (2, (30.0,)))
+        for e, r in enumerate(rets)
+    ]
+    rows += [("T", "base", 100, s, 0, r) for s, r in ((0, 5.0), (1, 25.0), (2, 15.0))]
+    rows += [("T", "plus", 200, 0, 0, 50.0), ("U", "base", 100, 0, 0, 1.0)]  # fmt: skip
+    ev = pd.DataFrame(rows, columns=["task", "agent", "step", "seed", "episode", "return"])
+    g = goal_table(ev, "plus", "base", {"T": {"steps": 100, "goal": 25.0}}).set_index("steps")
+    assert list(g.index) == [100, 200]  # task U has no candidate runs: no row
+    r = g.loc[100]
+    assert r["runs"] == 3 and r["mean"] == 20.0 and r["baseline_mean"] == 15.0
+    assert r["diff"] == 5.0 and r["seeds_better"] == "2 of 3"  # +5, -5, +15
+    assert r["diff_ci_low"] >= -5.0 and r["diff_ci_high"] <= 15.0
+    assert r["goal"] == 25.0 and not r["reached"] and r["short_by"] == 5.0
+    late = g.loc[200]  # no baseline, no goal at this step
+    assert late["mean"] == 50.0 and np.isnan(late["baseline_mean"]) and np.isnan(late["goal"])
+
+
+def test_preset_runs_refuse_the_tuning_seeds_before_computing(tmp_path):
+    import pytest
+
+    from fml.experiment.studies import preset_runs
+    from fml.settings import ConfigError
+
+    with pytest.raises(ConfigError, match=r"\[100\]"):
+        preset_runs({"faithful": {}}, ["CartPole-v1"], [0, 100], 100, [100], tuned_on=[100, 101],
+                    store=str(tmp_path / "st"))  # fmt: skip
+    assert not (tmp_path / "st").exists()

@@ -25,7 +25,7 @@ EXPECTED_FIGURES = {
     "03_benchmark": ["03_learning_curves.png", "03_learning_curves.pdf", "table2.md", "sample_efficiency.png",
                      "table2.csv", "table2.tex"],
     "04_beyond_the_paper": ["04_evaluation.png", "04_evaluation.csv", "04_training.csv",
-                            "04_cost.csv"],
+                            "04_cost.csv", "04_preset.png", "04_preset.csv"],
     "05_build_it_yourself": ["05_learning_curve.png", "05_episodes.csv", "05_comparison.csv"],
 }  # fmt: skip
 
@@ -93,6 +93,11 @@ def _check_values(name, figs, params):
         cost = pd.read_csv(figs / "04_cost.csv")
         assert (cost["ms_per_decision"] > 0).all() and len(cost) == len(want) // len(
             params["evaluate_at"])  # fmt: skip
+        goal = pd.read_csv(figs / "04_preset.csv")  # the preset beside the faithful agent
+        assert set(zip(goal["task"], goal["steps"], strict=True)) == {
+            (t, n) for t in params["tasks"] for n in params["evaluate_at"]}  # fmt: skip
+        assert (goal["runs"] == len(params["preset_seeds"])).all()
+        assert np.isfinite(goal["diff"]).all() and (goal["candidate"] == "dfm_plus").all()
     elif name == "05_build_it_yourself":  # from scratch = fml, bit for bit
         both = pd.read_csv(figs / "05_comparison.csv")
         assert both["identical"].all() and len(both) >= 3
@@ -172,3 +177,9 @@ def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
     _, _, _, summary = ablation_runs(p["variants"], [], [], 0, [], sweep_file=p["sweep_file"],
                                      compute=False)  # fmt: skip
     assert "105 runs" in summary and "core-hours" in summary  # 5 tasks x 7 variants x 3 seeds
+    from fml.experiment.studies import preset_runs
+
+    _, _, _, summary = preset_runs(p["preset_variants"], [], [], 0, [],
+                                   tuning_sweep_file=p["sweep_file"],
+                                   sweep_file=p["preset_sweep_file"], compute=False)  # fmt: skip
+    assert "20 runs" in summary  # 2 tasks x (dfm_plus, faithful) x report seeds 0-4

@@ -4,8 +4,9 @@ paper's values; written as Markdown, CSV and LaTeX."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -180,6 +181,55 @@ def evaluation_table(evaluations: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
     for (task, agent, step), s in per_run.groupby(level=["task", "agent", "step"]):
         rows.append(_mean_ci_row(task, agent, step, s.to_numpy(), seed))
     return pd.DataFrame(rows, columns=AT_STEPS_COLUMNS)
+
+
+GOAL_COLUMNS = [
+    "task", "steps", "goal", "runs", "candidate", "mean", "ci_low", "ci_high", "baseline",
+    "baseline_mean", "baseline_ci_low", "baseline_ci_high", "diff", "diff_ci_low",
+    "diff_ci_high", "seeds_better", "reached", "short_by",
+]  # fmt: skip
+"""Columns of :func:`goal_table`."""
+
+
+def goal_table(
+    evaluations: pd.DataFrame, candidate: str, baseline: str,
+    goals: Mapping[str, Mapping[str, float]] | None = None, seed: int = 0,
+) -> pd.DataFrame:  # fmt: skip
+    """A candidate agent against a baseline on the same seeds, per task and evaluation step:
+    each one's mean evaluation return over runs (95% bootstrap CI), the paired difference
+    ``candidate - baseline`` (its CI resamples the per-seed differences), on how many of the
+    paired seeds the candidate is better, and where ``goals`` has ``{task: {"steps": N, "goal":
+    G}}`` for that step, whether the candidate's mean reaches ``G`` and by how much it falls
+    short (0 when reached). ``evaluations`` as :func:`evaluation_table` takes them, with the
+    variant's label in ``agent``."""
+    per_run = evaluations.groupby(["task", "agent", "step", "seed"])["return"].mean()
+    rows = []
+    for (task, step), s in per_run.groupby(level=["task", "step"]):
+        runs = s.droplevel(["task", "step"])
+        if candidate not in runs.index.get_level_values("agent"):
+            continue
+        c = runs.xs(candidate, level="agent")
+        b = runs.xs(baseline, level="agent") if baseline in runs.index.get_level_values(
+            "agent") else pd.Series(dtype=float)  # fmt: skip
+        lo, hi = bootstrap_ci(c.to_numpy(), seed=seed)
+        row: dict[str, Any] = {"task": task, "steps": int(step), "runs": len(c),
+                               "candidate": candidate, "mean": float(c.mean()), "ci_low": lo,
+                               "ci_high": hi, "baseline": baseline}  # fmt: skip
+        if len(b):
+            blo, bhi = bootstrap_ci(b.to_numpy(), seed=seed)
+            paired = (c - b).dropna()
+            dlo, dhi = bootstrap_ci(paired.to_numpy(), seed=seed) if len(paired) else (
+                np.nan, np.nan)  # fmt: skip
+            row.update(baseline_mean=float(b.mean()), baseline_ci_low=blo, baseline_ci_high=bhi,
+                       diff=float(paired.mean()) if len(paired) else np.nan, diff_ci_low=dlo,
+                       diff_ci_high=dhi,
+                       seeds_better=f"{int((paired > 0).sum())} of {len(paired)}")  # fmt: skip
+        g = (goals or {}).get(task)
+        if g is not None and int(g["steps"]) == int(step):
+            row.update(goal=float(g["goal"]), reached=bool(c.mean() >= g["goal"]),
+                       short_by=max(float(g["goal"] - c.mean()), 0.0))  # fmt: skip
+        rows.append(row)
+    return pd.DataFrame(rows, columns=GOAL_COLUMNS)
 
 
 def cost_table(costs: pd.DataFrame) -> pd.DataFrame:

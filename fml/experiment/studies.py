@@ -318,13 +318,23 @@ def horizon_sweep(
 # -- 04 beyond the paper ----------------------------------------------------------------------------
 
 
+def _variant_agent(label: str, params: Mapping[str, Any]) -> tuple[str, dict[str, Any]]:
+    """A variant's agent (its ``"agent"`` key, default ``dfm``) and its other parameters."""
+    rest = dict(params)
+    agent = rest.pop("agent", "dfm")
+    if not isinstance(agent, str):
+        raise ConfigError(f"variant {label!r}: 'agent' must be an agent's name, got {agent!r}")
+    return agent, rest
+
+
 def ablation_runs(
     variants: Mapping[str, Mapping[str, Any]], tasks: Sequence[str], seeds: Sequence[int],
     steps: int, evaluate_at: Sequence[int], evaluate_episodes: int = 10,
     store: str = "results/beyond", sweep_file: str = "", compute: bool = True,
     n_jobs: int | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, str]:  # fmt: skip
-    """The DFM agent's variants (label -> parameters) on ``tasks`` x ``seeds``, each run with
+    """The DFM agent's variants (label -> parameters; an ``"agent"`` key among them names
+    another registered agent, e.g. ``{"agent": "dfm_plus"}``) on ``tasks`` x ``seeds``, each run with
     evaluations during training: ``(episodes, evaluations, costs, summary)``, with the variant's
     label in the ``agent`` column of each table (so Table II's and the sample-efficiency tools
     compare variants as they compare agents).
@@ -338,18 +348,22 @@ def ablation_runs(
     from fml.experiment.store import ResultsStore
     from fml.experiment.sweep import estimate_sweep, sweep
 
+    split = {k: _variant_agent(k, v) for k, v in variants.items()}
+    by_agent: dict[str, list[dict[str, Any]]] = {}
+    for agent, params in split.values():
+        by_agent.setdefault(agent, []).append(params)
     spec: Any = sweep_file or {
-        "tasks": list(tasks), "agents": {"dfm": [dict(v) for v in variants.values()]},
-        "seeds": list(seeds), "steps": int(steps), "store": store,
+        "tasks": list(tasks), "agents": by_agent, "seeds": list(seeds), "steps": int(steps),
+        "store": store,
         "evaluate": {"at": list(evaluate_at), "episodes": int(evaluate_episodes)},
     }  # fmt: skip
     cfg = load_sweep(spec)
     labels: dict[str, str] = {}
     for req in cfg.runs:
-        match = [k for k, v in variants.items() if dict(v) == req.params]
-        if req.agent != "dfm" or not match:
-            raise ConfigError(f"{cfg.source}: a run with parameters {req.params} is none of the "
-                              f"variants {list(variants)}")  # fmt: skip
+        match = [k for k, (a, v) in split.items() if a == req.agent and v == req.params]
+        if not match:
+            raise ConfigError(f"{cfg.source}: a run of {req.agent} with parameters {req.params} "
+                              f"is none of the variants {list(variants)}")  # fmt: skip
         labels[req.run_id] = match[0]
     if compute:
         summary = sweep(spec, n_jobs=n_jobs).summary()
@@ -378,3 +392,27 @@ def ablation_runs(
     for df in (episodes, evaluations):
         df["agent"] = df["run_id"].map(labels)
     return episodes, evaluations, costs, summary
+
+
+def _run_seeds(sweep_file: str, seeds: Sequence[int]) -> set[int]:
+    """The seeds a sweep file runs, or ``seeds`` where there is no file."""
+    from fml.experiment.config import load_sweep
+
+    return {r.seed for r in load_sweep(sweep_file).runs} if sweep_file else set(seeds)
+
+
+def preset_runs(
+    variants: Mapping[str, Mapping[str, Any]], tasks: Sequence[str], seeds: Sequence[int],
+    steps: int, evaluate_at: Sequence[int], evaluate_episodes: int = 10,
+    tuned_on: Sequence[int] = (), tuning_sweep_file: str = "", store: str = "results/beyond",
+    sweep_file: str = "", compute: bool = True, n_jobs: int | None = None,
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, str]:  # fmt: skip
+    """:func:`ablation_runs` of a preset and its baseline on *report* seeds, which must not be
+    the seeds the preset was tuned on (``tuned_on``, or the seeds of ``tuning_sweep_file``):
+    a :class:`ConfigError` naming the shared seeds before anything is computed otherwise."""
+    shared = _run_seeds(sweep_file, seeds) & _run_seeds(tuning_sweep_file, tuned_on)
+    if shared:
+        raise ConfigError(f"preset seeds {sorted(shared)} are also tuning seeds: a preset is "
+                          "reported on seeds it was not chosen on")  # fmt: skip
+    return ablation_runs(variants, tasks, seeds, steps, evaluate_at, evaluate_episodes,
+                         store=store, sweep_file=sweep_file, compute=compute, n_jobs=n_jobs)  # fmt: skip

@@ -13,3 +13,5 @@ evaluate_at: [1000, 2000]
 evaluate_episodes: 5
 store: results/beyond-default
 n_jobs: 2
+# the preset against the faithful agent on a report seed (not a tuning seed)
+preset_seeds: [0]

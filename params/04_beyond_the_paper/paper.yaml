@@ -12,3 +12,9 @@ variants:
   + exploration: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, optimism: 1.0}
   + pessimism + exploration: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, pessimism: 1.0, optimism: 1.0}
 n_jobs: 2
+# the goal runs (params/sweeps/beyond-goals.yaml: dfm_plus and the faithful agent on report
+# seeds 0-4, 10,000 steps, evaluated at 5k and 10k), read from the same store
+preset_sweep_file: params/sweeps/beyond-goals.yaml
+preset_variants:
+  faithful: {fit_threads: 1}
+  dfm_plus: {agent: dfm_plus, fit_threads: 1}

@@ -10,3 +10,7 @@ evaluate_at: [150, 300]
 evaluate_episodes: 1
 store: results/beyond-smoke
 n_jobs: 1
+preset_variants:
+  faithful: {population: 10, horizon: 5}
+  dfm_plus: {agent: dfm_plus, population: 10, horizon: 5, regressor_params: {n_estimators: 2}}
+preset_seeds: [0]
