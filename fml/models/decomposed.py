@@ -27,6 +27,7 @@ from __future__ import annotations
 import hashlib
 import os
 import time
+import zlib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -36,8 +37,8 @@ from sklearn.tree import DecisionTreeClassifier
 
 from fml.models import trees
 from fml.models.cart import GrownTree, SortedInputs, grow_tree
-from fml.models.regressors import REGRESSORS, make_regressor
-from fml.settings import implementation, restore_fields
+from fml.models.regressors import ENSEMBLE_REGRESSORS, REGRESSORS, make_regressor
+from fml.settings import added, implementation, restore_fields
 from fml.types import History, Rollout
 
 
@@ -68,6 +69,12 @@ class ModelConfig:
     speed of a full refit as measured, so off by default (``docs/tree-builder.md``, "Incremental
     refits"). Only with ``tree_builder="strict"``. An implementation choice: it changes no
     result and is not part of a run's identity."""
+    ensemble_rollout: Literal["mean", "sample"] = added("mean")
+    """How an ensemble regressor's members predict a rollout: ``mean`` (every plan through the
+    members' mean, every member walked at every step), or ``sample`` (trajectory sampling:
+    each plan through one member from its first step to its last, the members taken in turn
+    over the population; one member walked per step, so the rollout costs what a single tree's
+    does). Ensemble regressors only (``extra_trees``, ``forest``)."""
     compiled: bool = implementation(True)
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
     rollout_threads: int = implementation(1)
@@ -88,6 +95,15 @@ class ModelConfig:
         if self.fit_threads < 0:
             raise ValueError(f"fit_threads must be >= 0, got {self.fit_threads}")
         REGRESSORS.get(self.regressor)
+        if self.ensemble_rollout not in ("mean", "sample"):
+            raise ValueError(
+                f"ensemble_rollout must be 'mean' or 'sample', got {self.ensemble_rollout!r}"
+            )
+        if self.ensemble_rollout == "sample" and self.regressor not in ENSEMBLE_REGRESSORS:
+            raise ValueError(
+                f"ensemble_rollout='sample' needs an ensemble regressor "
+                f"({', '.join(ENSEMBLE_REGRESSORS)}); regressor is {self.regressor!r}"
+            )
 
 
 class DecomposedForwardModel:
@@ -354,6 +370,7 @@ class DecomposedForwardModel:
         pop, H, _ = actions.shape
         hist = history.repeat(pop)
         term_target = self.obs_dim + 1 if self.learned_termination else -1
+        members = self.plan_members(history, pop)
         if self.packed is not None:
             s, r, t, u = trees.rollout(
                 self.packed,
@@ -365,9 +382,28 @@ class DecomposedForwardModel:
                 term_target=term_target,
                 threads=self.config.rollout_threads,
                 scale=self.disagreement_scale() if disagreement else None,
+                members=members,
             )
             return Rollout(s, r, t, u)
-        return self._rollout_predict(hist, actions, disagreement)
+        return self._rollout_predict(hist, actions, disagreement, members)
+
+    def plan_members(self, history: History, pop: int) -> np.ndarray | None:
+        """With ``ensemble_rollout="sample"``, the member that predicts each of ``pop`` plans
+        ``(pop,)``: the members in turn, ``(p + offset) % K``, from an offset that the
+        conditioning window decides (a checksum of its bytes), so that a planner's plan at a
+        fixed place in its population (an elite, say) meets every member over the steps, while
+        the model keeps no state that acting for evaluation could change. ``None`` otherwise."""
+        if self.config.ensemble_rollout != "sample":
+            return None
+        k = max(self.n_members(), 1)
+        offset = zlib.crc32(np.ascontiguousarray(history.obs[:1]).tobytes()) % k
+        return (np.arange(pop, dtype=np.int64) + offset) % k
+
+    def n_members(self) -> int:
+        """The most members any target's regressor has (1 for single trees)."""
+        if not self.is_fitted:
+            raise RuntimeError("the model is not fitted yet")
+        return max(len(trees.tree_list(e) or [e]) for e in self.estimators)
 
     def reward_scale(self) -> float:
         """The reward target's standard deviation over the rows fitted on (1 where it is
@@ -404,10 +440,30 @@ class DecomposedForwardModel:
             total += P.std(axis=0) / scale[j]
         return total / self.obs_dim
 
+    def _predict_members(self, X: np.ndarray, members: np.ndarray) -> np.ndarray:
+        """:meth:`predict_targets` with row ``i`` predicted by member ``members[i] % K`` of each
+        target's ``K`` members alone (trajectory sampling, estimator path)."""
+        out = np.empty((X.shape[0], self.n_targets))
+        x32 = X.astype(np.float32)
+        for j, est in enumerate(self.estimators):
+            trees_j = trees.tree_list(est)
+            if not trees_j or len(trees_j) < 2:
+                out[:, j] = np.asarray(est.predict(X), dtype=np.float64)
+                continue
+            for k, tree in enumerate(trees_j):
+                rows = members % len(trees_j) == k
+                if rows.any():
+                    out[rows, j] = np.asarray(tree.predict(x32[rows]), dtype=np.float64)
+        if self.learned_termination:
+            out[:, -1] = out[:, -1] > 0.5
+        return out
+
     def _rollout_predict(
-        self, hist: History, actions: np.ndarray, disagreement: bool = False
-    ) -> Rollout:
-        """The original's way: one ``predict`` per regressor per horizon step."""
+        self, hist: History, actions: np.ndarray, disagreement: bool = False,
+        members: np.ndarray | None = None,
+    ) -> Rollout:  # fmt: skip
+        """The original's way: one ``predict`` per regressor per horizon step (with
+        ``members``, each row by its member: :meth:`_predict_members`)."""
         pop, H, _ = actions.shape
         spread = np.zeros((pop, H)) if disagreement else None
         D, m = self.obs_dim, self.memory
@@ -420,7 +476,7 @@ class DecomposedForwardModel:
         for h in range(H):
             act[:, m - 1] = actions[:, h]
             X = np.concatenate([obs.reshape(pop, -1), act.reshape(pop, -1)], axis=1)
-            out = self.predict_targets(X)
+            out = self.predict_targets(X) if members is None else self._predict_members(X, members)
             if spread is not None:
                 spread[:, h] = np.where(done, 0.0, self._members_spread(X))
             nxt = out[:, :D] if self.config.target == "absolute" else obs[:, m - 1] + out[:, :D]

@@ -256,6 +256,37 @@ def _block_target_spread(xT, nb, j, nodes, value, tree_start, depth, target_star
 
 
 @numba.njit(cache=True)
+def _block_target_member(xT, nb, j, nodes, value, tree_start, depth, target_start, member, roots,
+                         node, out):  # fmt: skip
+    """Target ``j`` for the first ``nb`` columns of ``xT`` as one member predicts it: lane ``b``
+    walks only tree ``member[b] % K`` of the target's ``K`` trees (trajectory sampling: each plan
+    follows one member; a single tree serves every member)."""
+    t0 = target_start[j]
+    m = target_start[j + 1] - t0
+    levels = 0
+    for b in range(nb):
+        k = t0 + member[b] % m
+        roots[b] = tree_start[k]
+        node[b] = 0
+        if depth[k] > levels:
+            levels = depth[k]
+    for _ in range(levels):
+        moved = 0
+        for b in range(nb):
+            nd = node[b]
+            rec = nodes[_U(roots[b] + nd)]
+            link = np.int64(rec.link)
+            go = np.int64(xT[_U(link & _FEATURE_MASK), _U(b)] > rec.threshold)
+            nxt = (link >> FEATURE_BITS) + go
+            moved |= nxt ^ nd
+            node[b] = nxt
+        if moved == 0:
+            break
+    for b in range(nb):
+        out[b] = value[_U(roots[b] + node[b])]
+
+
+@numba.njit(cache=True)
 def _predict(X, nodes, value, tree_start, depth, target_start, out):
     n, n_feat = X.shape
     n_targets = target_start.shape[0] - 1
@@ -305,6 +336,8 @@ def _rollout_block(
     scale,  # (D,) float64: per-dimension scale of the disagreement
     spread,  # out (pop, H) float64: the disagreement, if want_spread
     want_spread,  # bool
+    members,  # (pop,) int64: each plan's member, if sampled
+    sampled,  # bool: each plan follows its member (else the members' mean)
 ):
     pop, m, D = obs_hist.shape
     H = plans.shape[1]
@@ -320,9 +353,13 @@ def _rollout_block(
     done = np.zeros(LANES, dtype=np.bool_)
     sd = np.empty(LANES, dtype=np.float64)
     dis = np.zeros(LANES, dtype=np.float64)
+    memb = np.zeros(LANES, dtype=np.int64)
+    roots = np.zeros(LANES, dtype=np.int64)
     nb = min(LANES, pop - p0)
     for b in range(nb):
         done[b] = False
+        if sampled:
+            memb[b] = members[p0 + b]
         for i in range(m):
             for d in range(D):
                 o[b, i, d] = obs_hist[p0 + b, i, d]
@@ -343,11 +380,19 @@ def _rollout_block(
                 for k in range(A):
                     x32[f, b] = a[b, i, k]
                     f += 1
-        _block_target(x32, nb, reward_target, nodes, value,
-                      tree_start, depth, target_start, node, rew)  # fmt: skip
+        if sampled:
+            _block_target_member(x32, nb, reward_target, nodes, value, tree_start, depth,
+                                 target_start, memb, roots, node, rew)  # fmt: skip
+        else:
+            _block_target(x32, nb, reward_target, nodes, value,
+                          tree_start, depth, target_start, node, rew)  # fmt: skip
         if term_target >= 0:
-            _block_target(x32, nb, term_target, nodes, value,
-                          tree_start, depth, target_start, node, col)  # fmt: skip
+            if sampled:
+                _block_target_member(x32, nb, term_target, nodes, value, tree_start, depth,
+                                     target_start, memb, roots, node, col)  # fmt: skip
+            else:
+                _block_target(x32, nb, term_target, nodes, value,
+                              tree_start, depth, target_start, node, col)  # fmt: skip
             for b in range(nb):
                 term[b] = col[b] > 0.5
         # slide each live lane's window; o[b, m - 1] keeps the current state for now
@@ -366,7 +411,10 @@ def _rollout_block(
                                      node, col, sd)  # fmt: skip
                 for b in range(nb):
                     dis[b] += sd[b] / scale[d]
-            else:
+            if sampled:
+                _block_target_member(x32, nb, d, nodes, value, tree_start, depth, target_start,
+                                     memb, roots, node, col)  # fmt: skip
+            elif not want_spread:
                 _block_target(x32, nb, d, nodes, value, tree_start,
                               depth, target_start, node, col)  # fmt: skip
             for b in range(nb):
@@ -392,23 +440,24 @@ def _rollout_block(
 @numba.njit(cache=True)
 def _rollout_serial(obs_hist, act_hist, plans, nodes, value, tree_start,
                     depth, target_start, absolute, reward_target, term_target, states, rewards,
-                    terminated, scale, spread, want_spread):  # fmt: skip
+                    terminated, scale, spread, want_spread, members, sampled):  # fmt: skip
     for p0 in range(0, plans.shape[0], LANES):
         _rollout_block(p0, obs_hist, act_hist, plans, nodes, value,
                        tree_start, depth, target_start, absolute, reward_target, term_target,
-                       states, rewards, terminated, scale, spread, want_spread)  # fmt: skip
+                       states, rewards, terminated, scale, spread, want_spread, members,
+                       sampled)  # fmt: skip
 
 
 @numba.njit(cache=True, parallel=True)
 def _rollout_parallel(obs_hist, act_hist, plans, nodes, value, tree_start,
                       depth, target_start, absolute, reward_target, term_target, states, rewards,
-                      terminated, scale, spread, want_spread):  # fmt: skip
+                      terminated, scale, spread, want_spread, members, sampled):  # fmt: skip
     n_blocks = (plans.shape[0] + LANES - 1) // LANES
     for blk in numba.prange(n_blocks):
         _rollout_block(blk * LANES, obs_hist, act_hist, plans, nodes,
                        value, tree_start, depth, target_start, absolute, reward_target,
                        term_target, states, rewards, terminated, scale, spread,
-                       want_spread)  # fmt: skip
+                       want_spread, members, sampled)  # fmt: skip
 
 
 def rollout(
@@ -421,6 +470,7 @@ def rollout(
     term_target: int,
     threads: int = 1,
     scale: np.ndarray | None = None,
+    members: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Fused rollout: ``states (pop, H, D)``, ``rewards (pop, H)``, ``terminated (pop, H)``,
     and with ``scale (D,)`` the ensemble's disagreement ``(pop, H)`` (else ``None``).
@@ -430,6 +480,12 @@ def rollout(
     by ``scale[d]``; 0 after a predicted end, and 0 for single trees. It is measured where the
     rollout goes (the members' mean), so it grows along the horizon as the inputs leave the data.
     Asking for it changes no state, reward or termination.
+
+    ``members (pop,)`` (non-negative ints): trajectory sampling: plan ``p`` is predicted by
+    member ``members[p] % K`` of each target's ``K`` trees alone (its states, rewards and ends;
+    PETS's TS-infinity with one particle per plan), at the cost of one tree per target instead
+    of ``K``; ``None``: the members' mean. The disagreement, if asked for, is still measured
+    over all members, at the sampled states.
 
     ``threads > 1`` spreads blocks of plans over that many threads (0: numba's default, all
     cores); each plan's arithmetic is the same either way, so results are identical.
@@ -447,6 +503,13 @@ def rollout(
     else:
         scale = np.ones(D)
     spread = np.zeros((pop, H) if want else (0, 0), dtype=np.float64)
+    sampled = members is not None
+    if sampled:
+        members = np.ascontiguousarray(members, dtype=np.int64)
+        if members.shape != (pop,) or (members < 0).any():
+            raise ValueError(f"members must be ({pop},) non-negative ints, got {members!r}")
+    else:
+        members = np.zeros(0, dtype=np.int64)
     if threads == 1:
         kernel = _rollout_serial
     else:
@@ -467,5 +530,7 @@ def rollout(
         scale,
         spread,
         want,
+        members,
+        sampled,
     )
     return states, rewards, term, (spread if want else None)
