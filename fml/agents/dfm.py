@@ -157,17 +157,15 @@ def configure(params: Mapping[str, Any], space: str | None = None, name: str = "
 
 DFM_PLUS: dict[str, dict[str, Any]] = {
     "box": {"planner": "cem", "iterations": 4, "population": 50},
-    "discrete": {
-        "regressor": "extra_trees",
-        "regressor_params": {"n_estimators": 5},
-        "pessimism": 1.0,
-    },
+    "discrete": {"value": "fitted", "value_interval": 500},
 }
 """The ``dfm_plus`` preset: flat DFM parameters over the faithful defaults, by the task's kind of
-actions (one rule for any task, nothing per task). docs/beyond-the-paper.md ("The dfm_plus
-preset") says how it was chosen, on tuning seeds 100-102 of ``params/sweeps/beyond-tuning.yaml``
-and probes, and what it reached on seeds 0-4 (``params/sweeps/beyond-goals.yaml``). Parameters
-given with it win (``--set pessimism=0``)."""
+actions (one rule for any task, nothing per task): on box actions iCEM (4 iterations of 50
+plans) for the one-generation RHEA; on discrete actions a fitted value at the horizon's end
+(single trees, refit every 500 steps). docs/beyond-the-paper.md ("The dfm_plus preset") says
+how it was chosen, on tuning seeds 100-102 of ``params/sweeps/beyond-tuning.yaml`` and probes,
+and what it reached on seeds 0-4 (``params/sweeps/beyond-goals.yaml``). Parameters given with it
+win (``--set value=none``)."""
 
 
 def configure_plus(params: Mapping[str, Any], space: str | None = None) -> DFMConfig:
