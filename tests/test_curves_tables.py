@@ -135,3 +135,13 @@ def test_preset_runs_refuse_the_tuning_seeds_before_computing(tmp_path):
         preset_runs({"faithful": {}}, ["CartPole-v1"], [0, 100], 100, [100], tuned_on=[100, 101],
                     store=str(tmp_path / "st"))  # fmt: skip
     assert not (tmp_path / "st").exists()
+
+
+def test_runs_stamp_says_what_the_runs_are_not_what_the_parameters_said():
+    import pandas as pd
+
+    from fml.analysis.plots import runs_stamp
+
+    ep = pd.DataFrame({"seed": [101, 100, 101], "step": [400, 10000, 9000]})
+    assert runs_stamp("paper", ep, ["a", "b"]) == (
+        "fml · scale paper · steps 10000 · seeds [100, 101] · variants ['a', 'b']")  # fmt: skip

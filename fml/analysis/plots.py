@@ -22,6 +22,15 @@ def stamp_line(scale: str, **facts: object) -> str:
     return " · ".join(["fml", f"scale {scale}", *(f"{k} {v}" for k, v in facts.items())])
 
 
+def runs_stamp(scale: str, episodes: pd.DataFrame, variants: Sequence[str]) -> str:
+    """:func:`stamp_line` with the budget and seeds of the runs in ``episodes`` (a store's
+    episode table): what a figure read from a stored sweep shows, whatever the notebook's own
+    ``steps`` and ``seeds`` parameters say."""
+    steps = int(episodes["step"].max()) if len(episodes) else 0
+    seeds = sorted(int(s) for s in episodes["seed"].unique()) if len(episodes) else []
+    return stamp_line(scale, steps=steps, seeds=seeds, variants=list(variants))
+
+
 def save(
     fig, name: str, folder: str | Path | None = None, formats: Sequence[str] = ("png", "pdf"),
     stamp: str = "",

@@ -12,5 +12,5 @@ store: results/beyond-smoke
 n_jobs: 1
 preset_variants:
   faithful: {population: 10, horizon: 5}
-  dfm_plus: {agent: dfm_plus, population: 10, horizon: 5, regressor_params: {n_estimators: 2}}
+  dfm_plus: {agent: dfm_plus, population: 10, horizon: 5, value_interval: 100, value_members: 5}
 preset_seeds: [0]
