@@ -73,8 +73,9 @@ class ModelConfig:
     """How an ensemble regressor's members predict a rollout: ``mean`` (every plan through the
     members' mean, every member walked at every step), or ``sample`` (trajectory sampling:
     each plan through one member from its first step to its last, the members taken in turn
-    over the population; one member walked per step, so the rollout costs what a single tree's
-    does). Ensemble regressors only (``extra_trees``, ``forest``)."""
+    over the population; one member walked per step: measured 1.7-1.9x a single tree's rollout
+    against the mean's 5-6x, ``benchmarks/ensemble_rollout.py``). Ensemble regressors only
+    (``extra_trees``, ``forest``)."""
     compiled: bool = implementation(True)
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
     rollout_threads: int = implementation(1)
