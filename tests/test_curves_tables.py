@@ -145,3 +145,25 @@ def test_runs_stamp_says_what_the_runs_are_not_what_the_parameters_said():
     ep = pd.DataFrame({"seed": [101, 100, 101], "step": [400, 10000, 9000]})
     assert runs_stamp("paper", ep, ["a", "b"]) == (
         "fml · scale paper · steps 10000 · seeds [100, 101] · variants ['a', 'b']")  # fmt: skip
+
+
+def test_saving_an_unchanged_figure_twice_gives_the_same_bytes(tmp_path):
+    """Regenerated figures stay unchanged in git when their content is (no PDF timestamp)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from fml.analysis.plots import save
+
+    def draw(folder):
+        fig, ax = plt.subplots()
+        ax.plot([0, 1, 2], [1, 0, 2])
+        out = save(fig, "f", folder, stamp="scale: test")
+        plt.close(fig)
+        return [p.read_bytes() for p in out]
+
+    first, second = draw(tmp_path / "a"), draw(tmp_path / "b")
+    assert [p[:4] for p in first] == [b"\x89PNG", b"%PDF"]
+    assert first == second
+    assert b"CreationDate" not in first[1]

@@ -37,7 +37,8 @@ def save(
 ) -> list[Path]:  # fmt: skip
     """Write ``fig`` as ``<folder>/<name>.<fmt>`` (folder default: the interactive scale's, under
     the git-ignored results/); ``stamp`` (see :func:`stamp_line`) is printed small in the bottom
-    right corner and stored in the file's metadata."""
+    right corner and stored in the file's metadata. PDFs carry no creation date, so that
+    regenerating an unchanged figure leaves its file unchanged in git."""
     folder = resolve_folder(folder)
     folder.mkdir(parents=True, exist_ok=True)
     if stamp:
@@ -45,8 +46,12 @@ def save(
     paths = []
     for fmt in formats:
         p = folder / f"{name}.{fmt}"
-        meta = {"Description" if fmt == "png" else "Subject": stamp} if stamp else None
-        fig.savefig(p, dpi=130, bbox_inches="tight", metadata=meta)
+        meta: dict[str, str | None] = {}
+        if stamp:
+            meta["Description" if fmt == "png" else "Subject"] = stamp
+        if fmt == "pdf":
+            meta["CreationDate"] = None  # no timestamp: the same figure gives the same bytes
+        fig.savefig(p, dpi=130, bbox_inches="tight", metadata=meta or None)
         paths.append(p)
     return paths
 
