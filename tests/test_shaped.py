@@ -128,6 +128,31 @@ def test_fitted_value_iterates_towards_the_discounted_return():
         FittedValue(2, ValueConfig(), 0).fit()
 
 
+def test_several_value_iterations_per_fit_equal_as_many_single_fits():
+    from fml.models.value import FittedValue, ValueConfig
+
+    rng = np.random.default_rng(3)
+    S = rng.uniform(-1, 1, size=(300, 2))
+    r = rng.normal(size=300)
+    one, three = (FittedValue(2, ValueConfig(0.8, 4, iterations_per_fit=k), seed=5) for k in (1, 3))
+    for v in (one, three):
+        for i in range(len(S) - 1):
+            v.add(S[i], r[i], S[i + 1], i % 50 == 49)
+    for _ in range(3):
+        one.fit()
+    three.fit()
+    assert one.iterations == three.iterations == 3
+    probe = rng.uniform(-1, 1, size=(20, 2))
+    np.testing.assert_array_equal(one.predict(probe), three.predict(probe))
+    first = FittedValue(2, ValueConfig(0.8, 4), seed=5)
+    for i in range(len(S) - 1):
+        first.add(S[i], r[i], S[i + 1], i % 50 == 49)
+    first.fit()
+    assert not np.array_equal(first.predict(probe), three.predict(probe))  # the iterations count
+    with pytest.raises(ValueError, match="iterations_per_fit"):
+        ValueConfig(iterations_per_fit=0)
+
+
 def test_add_value_scores_the_state_reached_unless_the_plan_ended():
     from fml.models.shaped import add_value
 

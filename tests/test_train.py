@@ -48,6 +48,7 @@ def test_same_seed_same_table_different_seed_differs():
         ({"agent": "dfm", "params": {"horizn": 20}}, ConfigError, "horizn"),
         ({"agent": "dfm", "params": {"horizon": "long"}}, ConfigError, "horizon"),
         ({"agent": "dfm", "params": {"horizon": -1}}, ConfigError, "horizon"),
+        ({"agent": "dfm", "params": {"value_iterations": 0}}, ConfigError, "value_iterations"),
     ],
 )
 def test_bad_input_fails_before_running_and_names_the_value(kwargs, exc, needle):

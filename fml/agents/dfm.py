@@ -73,6 +73,9 @@ class DFMConfig:
     """Steps between value refits (one fitted-value iteration each)."""
     value_members: int = added(20)
     """Extra trees in the value's ensemble."""
+    value_iterations: int = added(1)
+    """Fitted-value iterations at each value refit (each bootstraps from the one before, so the
+    value's targets reach ``value_iterations`` more steps ahead per refit)."""
     model: ModelConfig = field(default_factory=ModelConfig)
     """The forward model's hyperparameters (set its fields by name, e.g. ``memory=3``)."""
     planner_config: Any = None
@@ -88,8 +91,9 @@ class DFMConfig:
             raise ValueError(f"refit_growth must be >= 0, got {self.refit_growth}")
         if self.value not in ("none", "fitted"):
             raise ValueError(f"value must be 'none' or 'fitted', got {self.value!r}")
-        if self.value_interval < 1 or self.value_members < 1:
-            raise ValueError("value_interval and value_members must be >= 1")
+        for key in ("value_interval", "value_members", "value_iterations"):
+            if getattr(self, key) < 1:
+                raise ValueError(f"{key} must be >= 1, got {getattr(self, key)}")
         if self.optimism_halflife < 1:
             raise ValueError(f"optimism_halflife must be >= 1, got {self.optimism_halflife}")
         for key in ("pessimism", "optimism", "max_disagreement"):
@@ -198,8 +202,8 @@ class ForwardModelAgent(StepAgent):
         self.value: FittedValue | None = None
         if c.value == "fitted":
             discount = float(c.planner_config.discount)
-            self.value = FittedValue(self.obs_dim, ValueConfig(discount, c.value_members),
-                                     int(rng.integers(0, 2**31 - 1)))  # fmt: skip
+            vc = ValueConfig(discount, c.value_members, iterations_per_fit=c.value_iterations)
+            self.value = FittedValue(self.obs_dim, vc, int(rng.integers(0, 2**31 - 1)))
         if (c.shaping(training=True).active or self.value is not None) and c.world == "learned":
             d = float(c.planner_config.discount)
             unit = self.model.reward_scale

@@ -29,12 +29,15 @@ class ValueConfig:
     """Extra trees in the value's ensemble."""
     min_samples_leaf: int = 5
     """Smallest leaf (smooths the value)."""
+    iterations_per_fit: int = 1
+    """Fitted-value iterations each :meth:`FittedValue.fit` makes, one after another on the same
+    transitions (each one's targets from the previous one's fit)."""
 
     def __post_init__(self) -> None:
         if not 0 <= self.discount < 1:
             raise ValueError(f"value discount must be in [0, 1), got {self.discount}")
-        if self.members < 1 or self.min_samples_leaf < 1:
-            raise ValueError("value members and min_samples_leaf must be >= 1")
+        if self.members < 1 or self.min_samples_leaf < 1 or self.iterations_per_fit < 1:
+            raise ValueError("value members, min_samples_leaf and iterations_per_fit must be >= 1")
 
 
 class FittedValue:
@@ -69,20 +72,21 @@ class FittedValue:
         self.n += 1
 
     def fit(self) -> None:
-        """One fitted-value iteration on all transitions so far."""
+        """``config.iterations_per_fit`` fitted-value iterations on all transitions so far."""
         if self.n == 0:
             raise RuntimeError("no transitions to fit the value on")
         t0 = time.perf_counter()
         n = self.n
         S, S2, r, end = self._S[:n], self._S2[:n], self._r[:n], self._end[:n]
-        target = r.copy()
-        if self.model is not None:
-            target += self.config.discount * np.where(end, 0.0, self.model.predict(S2))
         c = self.config
-        model = ExtraTreesRegressor(n_estimators=c.members, min_samples_leaf=c.min_samples_leaf,
-                                    random_state=self.seed + self.iterations)  # fmt: skip
-        self.model = model.fit(S, target)
-        self.iterations += 1
+        for _ in range(c.iterations_per_fit):
+            target = r.copy()
+            if self.model is not None:
+                target += c.discount * np.where(end, 0.0, self.model.predict(S2))
+            model = ExtraTreesRegressor(n_estimators=c.members, min_samples_leaf=c.min_samples_leaf,
+                                        random_state=self.seed + self.iterations)  # fmt: skip
+            self.model = model.fit(S, target)
+            self.iterations += 1
         self.fit_seconds += time.perf_counter() - t0
 
     def predict(self, states: np.ndarray) -> np.ndarray:
