@@ -36,6 +36,37 @@ def test_estimates_come_from_stored_runs_else_priors():
     assert makespan([3, 3, 2, 2, 2], 2) == 7.0  # longest first, each to the least loaded worker
 
 
+def test_a_variant_is_priced_by_its_own_runs_else_by_its_settings():
+    import pandas as pd
+
+    from fml.experiment.config import load_sweep
+    from fml.experiment.cost import PRIORS, settings_factor
+
+    cfg = load_sweep({"tasks": ["CartPole-v1"], "seeds": [0], "steps": 1000, "agents": {"dfm": [
+        {}, {"regressor": "extra_trees", "regressor_params": {"n_estimators": 5}},
+        {"value": "fitted"}, {"planner": "cem", "iterations": 4, "population": 50}]}})  # fmt: skip
+    faithful, ensemble, value, icem = cfg.runs
+    assert settings_factor(faithful.config) == 1.0 and settings_factor(None) == 1.0
+    assert settings_factor(ensemble.config) == pytest.approx(4.0)
+    assert settings_factor(value.config) == pytest.approx(2.0)
+    assert 1.0 < settings_factor(icem.config) < 2.0
+    # no stored runs: the faithful prior times the settings' factor
+    e = estimate("CartPole-v1", "dfm", 1000, None, ensemble.config_hash, ensemble.config)
+    assert e.source == "prior x 4.0"
+    assert e.seconds == pytest.approx(4.0 * PRIORS["CartPole-v1", "dfm"] * 0.01**1.6)
+    # the variant's own stored runs win; the faithful agent still takes the cell's
+    stored = pd.DataFrame({"task": ["CartPole-v1"] * 3, "agent": ["dfm"] * 3,
+                           "steps": [1000] * 3, "status": ["ok"] * 3, "wall_s": [10.0, 12.0, 50.0],
+                           "config_hash": [faithful.config_hash] * 2 + [ensemble.config_hash]})  # fmt: skip
+    own = estimate("CartPole-v1", "dfm", 1000, stored, ensemble.config_hash, ensemble.config)
+    assert (own.seconds, own.source) == (50.0, "variant stored (1)")
+    assert estimate("CartPole-v1", "dfm", 1000, stored, faithful.config_hash,
+                    faithful.config).source == "variant stored (2)"  # fmt: skip
+    # a variant without runs of its own is not priced by the other variants' runs
+    v = estimate("CartPole-v1", "dfm", 1000, stored, value.config_hash, value.config)
+    assert v.source == "prior x 2.0"
+
+
 def test_deadline_parsing():
     now = 1_000_000.0
     assert parse_deadline("2h", now) == now + 7200

@@ -6,6 +6,11 @@ the budget by the agent's cost law. Without stored runs it comes from :data:`PRI
 on one core of the development machine (2.0 GHz Xeon, one run per core). The cost law of a DFM run is
 superlinear in its steps (every refit grows trees on all rows so far: about ``N**1.6`` over
 5k-100k steps); a baseline's is linear. Estimates are one-core wall seconds.
+
+A variant of an agent (a sweep entry with its own settings, e.g. an ensemble) is first priced by
+its own stored runs (same config hash); without any, by the faithful agent's prior times
+:func:`settings_factor`, the measured cost of its settings; only if neither exists, by the
+cell's stored runs whatever their settings.
 """
 
 from __future__ import annotations
@@ -52,6 +57,54 @@ DEFAULT_PER_STEP = 0.01
 """Seconds per step for a cell with neither stored runs nor a prior (a guess, flagged as such)."""
 
 
+ENSEMBLE_MEMBER_COST = 0.75
+"""Extra wall time per extra ensemble member, as a fraction of the faithful run's, when plans are
+rolled through the members' mean (measured at 2-10k steps on CartPole and Pendulum: 5 members
+~4x, 10 members 7-9x; docs/beyond-the-paper.md)."""
+VALUE_COST = 2.0
+"""Wall time of a run with the fitted value over the faithful run's (CartPole tuning slice: 149
+against 75 s at 10k steps)."""
+PLAN_SHARE = 0.5
+"""Share of a faithful run's time that scales with the planner's model steps per decision (iCEM
+4x50 walks 2x RHEA's model steps and measured 1.4-2x)."""
+
+
+def settings_factor(config: dict | None) -> float:
+    """A DFM variant's cost over the faithful agent's, from its full config (a sweep request's
+    ``config``): ensemble members rolled through their mean, a fitted value, the planner's model
+    steps per decision. 1.0 for the faithful agent and for any other agent. Approximate (measured
+    on the small tasks at 2-10k steps); a variant's own stored runs replace it."""
+    if not config or "planner_config" not in config:
+        return 1.0
+    factor = 1.0
+    model = config.get("model") or {}
+    if model.get("regressor", "tree") != "tree" and model.get("ensemble_rollout", "mean") == "mean":
+        members = int((model.get("regressor_params") or {}).get("n_estimators", 100))
+        factor *= 1.0 + ENSEMBLE_MEMBER_COST * (members - 1)
+    if config.get("value", "none") != "none":
+        factor *= VALUE_COST
+    pc = config.get("planner_config") or {}
+    steps = _model_steps(config.get("planner", "rhea"), pc)
+    if steps:
+        factor *= 1.0 - PLAN_SHARE + PLAN_SHARE * steps / FAITHFUL_MODEL_STEPS
+    return factor
+
+
+FAITHFUL_MODEL_STEPS = 100 * 40
+"""Model steps per decision of the faithful agent's RHEA (population 100, horizon 40, 1 generation)."""
+
+
+def _model_steps(planner: str, pc: dict) -> int:
+    """Model steps one decision walks (0 when the planner's config does not say)."""
+    if pc.get("budget"):
+        return int(pc["budget"])
+    horizon, population = pc.get("horizon"), pc.get("population")
+    rounds = pc.get("generations") if planner == "rhea" else pc.get("iterations")
+    if not (horizon and population and rounds):
+        return 0
+    return int(horizon) * int(population) * int(rounds)
+
+
 def exponent(agent: str) -> float:
     """Exponent of the cost law ``wall ~ steps**p`` of ``agent``."""
     return 1.6 if agent.startswith("dfm") else 1.0
@@ -75,22 +128,41 @@ class Estimate:
     ``prior`` or ``guess``."""
 
 
-def estimate(task: str, agent: str, steps: int, stored: pd.DataFrame | None = None) -> Estimate:
+def estimate(
+    task: str, agent: str, steps: int, stored: pd.DataFrame | None = None,
+    config_hash: str | None = None, config: dict | None = None,
+) -> Estimate:  # fmt: skip
     """Estimated one-core wall seconds of one run; ``stored`` is a store index
-    (:meth:`~fml.experiment.store.ResultsStore.index`) of ok runs."""
+    (:meth:`~fml.experiment.store.ResultsStore.index`) of ok runs; ``config_hash`` and ``config``
+    (a request's) price a variant by its own stored runs, else by :func:`settings_factor`."""
     p = exponent(agent)
+    cell = pd.DataFrame()
     if stored is not None and len(stored):
         cell = stored[(stored["task"] == task) & (stored["agent"] == agent)]
         cell = cell[cell["status"] == "ok"].dropna(subset=["wall_s"])
-        same = cell[cell["steps"] == steps]
-        if len(same):
-            return Estimate(float(same["wall_s"].median()), f"stored ({len(same)})")
-        if len(cell):
-            scaled = cell["wall_s"] * (steps / cell["steps"]) ** p
-            return Estimate(float(scaled.median()), f"scaled ({len(cell)})")
+        own = (
+            cell[cell["config_hash"] == config_hash]
+            if config_hash and "config_hash" in cell
+            else cell.iloc[:0]
+        )
+        for runs, tag in (
+            (own, "variant "),
+            (cell, "") if settings_factor(config) == 1.0 else (own, ""),
+        ):
+            same = runs[runs["steps"] == steps]
+            if len(same):
+                return Estimate(float(same["wall_s"].median()), f"{tag}stored ({len(same)})")
+            if len(runs):
+                scaled = runs["wall_s"] * (steps / runs["steps"]) ** p
+                return Estimate(float(scaled.median()), f"{tag}scaled ({len(runs)})")
+    factor = settings_factor(config)
+    tag = "" if factor == 1.0 else f" x {factor:.1f}"
     if (task, agent) in PRIORS:
-        return Estimate(PRIORS[task, agent] * (steps / PRIOR_STEPS) ** p, "prior")
-    return Estimate(DEFAULT_PER_STEP * steps, "guess")
+        return Estimate(factor * PRIORS[task, agent] * (steps / PRIOR_STEPS) ** p, f"prior{tag}")
+    if len(cell):  # a variant without runs of its own nor a prior: the cell's runs, any settings
+        scaled = cell["wall_s"] * (steps / cell["steps"]) ** p
+        return Estimate(float(scaled.median()), f"scaled ({len(cell)}, any settings)")
+    return Estimate(factor * DEFAULT_PER_STEP * steps, f"guess{tag}")
 
 
 def store_index(stores: Iterable) -> pd.DataFrame:
@@ -113,7 +185,7 @@ def estimate_table(
     source."""
     rows = []
     for r in runs:
-        e = estimate(r.task, r.agent, r.steps, stored)
+        e = estimate(r.task, r.agent, r.steps, stored, r.config_hash, r.config)
         frac = 1.0 if left is None else left.get(r.run_id, 1.0)
         rows.append({"task": r.task, "agent": r.agent, "steps": r.steps, "seconds": e.seconds,
                      "todo": e.seconds * frac, "source": e.source})  # fmt: skip

@@ -309,7 +309,8 @@ def sweep(
         if st.status(req.run_id) == "ok":
             report.reused.append(req.run_id)
         else:
-            secs = estimate(req.task, req.agent, req.steps, stored).seconds
+            secs = estimate(req.task, req.agent, req.steps, stored, req.config_hash,
+                            req.config).seconds  # fmt: skip
             done = checkpoint.latest_step(ck_root / req.run_id)
             if done:
                 started.add(req.run_id)
@@ -387,7 +388,8 @@ def estimate_sweep(
     done = {r.run_id: checkpoint.latest_step(ck_root / r.run_id) for r in todo}
     left = {r.run_id: fraction_left(r.agent, done[r.run_id], r.steps) for r in todo}
     table = estimate_table(todo, stored, left=left)
-    secs = [estimate(r.task, r.agent, r.steps, stored).seconds * left[r.run_id] for r in todo]
+    secs = [estimate(r.task, r.agent, r.steps, stored, r.config_hash, r.config).seconds
+            * left[r.run_id] for r in todo]  # fmt: skip
     started = [f"{rid} at step {s}" for rid, s in done.items() if s]
     with pd.option_context("display.width", 160, "display.max_columns", 20):
         body = table.to_string(index=False, float_format=lambda v: f"{v:.2f}") if len(table) else ""
@@ -397,6 +399,7 @@ def estimate_sweep(
         + "".join(f"in progress (checkpointed): {line}\n" for line in started)
         + f"total {sum(secs) / 3600:.1f} core-hours; about {makespan(secs, workers) / 3600:.1f} h "
         f"wall on {workers} workers (longest first). Sources: stored = median of stored runs of "
-        "the cell at this budget; scaled = stored runs at other budgets scaled by the cost law; "
-        "prior = measured one-core times (fml.experiment.cost.PRIORS)"
+        "the cell at this budget (variant: of these settings); scaled = stored runs at other "
+        "budgets scaled by the cost law; prior = measured one-core times "
+        "(fml.experiment.cost.PRIORS), x the settings' measured cost (settings_factor)"
     )
