@@ -25,7 +25,8 @@ EXPECTED_FIGURES = {
     "03_benchmark": ["03_learning_curves.png", "03_learning_curves.pdf", "table2.md", "sample_efficiency.png",
                      "table2.csv", "table2.tex"],
     "04_beyond_the_paper": ["04_evaluation.png", "04_evaluation.csv", "04_training.csv",
-                            "04_cost.csv", "04_preset.png", "04_preset.csv"],
+                            "04_cost.csv", "04_preset.png", "04_preset.csv", "04_horizon.png",
+                            "04_horizon.csv"],
     "05_build_it_yourself": ["05_learning_curve.png", "05_episodes.csv", "05_comparison.csv"],
 }  # fmt: skip
 
@@ -98,6 +99,11 @@ def _check_values(name, figs, params):
             (t, n) for t in params["tasks"] for n in params["evaluate_at"]}  # fmt: skip
         assert (goal["runs"] == len(params["preset_seeds"])).all()
         assert np.isfinite(goal["diff"]).all() and (goal["candidate"] == "dfm_plus").all()
+        hz = pd.read_csv(figs / "04_horizon.csv")  # every horizon with and without the value
+        assert set(zip(hz["horizon"], hz["value"], hz["steps"], strict=True)) == {
+            (h, v, n) for h in params["horizons"] for v in (False, True)
+            for n in params["evaluate_at"]}  # fmt: skip
+        assert (hz["runs"] == len(params["seeds"])).all() and np.isfinite(hz["mean"]).all()
     elif name == "05_build_it_yourself":  # from scratch = fml, bit for bit
         both = pd.read_csv(figs / "05_comparison.csv")
         assert both["identical"].all() and len(both) >= 3

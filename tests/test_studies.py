@@ -46,3 +46,39 @@ def test_error_at_is_the_mean_over_seeds_at_each_depth():
     assert table.loc[("T", "random", "tree_delta"), "depth 10"] == pytest.approx(15.0)
     reward = studies.error_at(pd.DataFrame(rows), depths=(2,), target="reward")
     assert reward.iloc[0, 0] == pytest.approx(4.0)
+
+
+def test_horizon_variants_and_their_table_read_back_horizon_and_value():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from fml.analysis import plots, tables
+    from fml.settings import ConfigError
+
+    value = {"value": "fitted", "value_interval": 500}
+    v = studies.horizon_variants([3, 40], value, base={"fit_threads": 1})
+    assert v == {
+        "horizon 3": {"fit_threads": 1, "horizon": 3},
+        "horizon 3 + value": {"fit_threads": 1, "horizon": 3, **value},
+        "horizon 40": {"fit_threads": 1, "horizon": 40},
+        "horizon 40 + value": {"fit_threads": 1, "horizon": 40, **value},
+    }
+    with pytest.raises(ConfigError, match="horizons"):
+        studies.horizon_variants([0], value)
+    with pytest.raises(ConfigError, match="value"):
+        studies.horizon_variants([3], {"value": "none"})
+    # two seeds x two evaluation episodes per variant, plus a label that is not a horizon variant
+    rows = []
+    for label, base in [("horizon 3", 10.0), ("horizon 3 + value", 30.0), ("horizon 40", 20.0),
+                        ("horizon 40 + value", 40.0), ("faithful", 0.0)]:  # fmt: skip
+        for seed in (0, 1):
+            for ep in (0, 1):
+                rows.append({"task": "T", "agent": label, "step": 100, "seed": seed,
+                             "episode": ep, "return": base + seed})  # fmt: skip
+    table = tables.horizon_table(pd.DataFrame(rows))
+    assert list(table.columns) == tables.HORIZON_COLUMNS
+    got = {(r.horizon, r.value): r.mean for r in table.itertuples()}
+    assert got == {(3, False): 10.5, (40, False): 20.5, (3, True): 30.5, (40, True): 40.5}
+    assert (table["runs"] == 2).all()
+    fig = plots.horizon_value_plot(table)
+    assert len(fig.axes) == 1 and len(fig.axes[0].lines) == 2

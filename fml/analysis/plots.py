@@ -169,6 +169,35 @@ def horizon_plot(sweep: pd.DataFrame):
     return fig
 
 
+def horizon_value_plot(table: pd.DataFrame):
+    """Mean evaluation return against the planning horizon (log axis), with and without a learned
+    value at the horizon's end, CI bands over runs; one panel per task and evaluation step (from
+    :func:`fml.analysis.tables.horizon_table`)."""
+    panels = list(dict.fromkeys(zip(table["task"], table["steps"], strict=True)))
+    n = max(len(panels), 1)
+    fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 3.4), squeeze=False, sharey=True)
+    for ax, (task, steps) in zip(axes[0], panels, strict=False):
+        sub = table[(table["task"] == task) & (table["steps"] == steps)]
+        for value, g in sub.groupby("value"):
+            g = g.sort_values("horizon")
+            label = "with a learned value" if value else "predicted rewards only"
+            (line,) = ax.plot(g["horizon"], g["mean"], marker="o", ms=4, label=label,
+                              ls="-" if value else "--")  # fmt: skip
+            ax.fill_between(g["horizon"], g["ci_low"], g["ci_high"], color=line.get_color(),
+                            alpha=0.15, lw=0)  # fmt: skip
+        ax.set_xscale("log")
+        hs = sorted(set(sub["horizon"]))
+        ax.set_xticks(hs, [str(h) for h in hs])
+        ax.minorticks_off()
+        ax.set_title(f"{task}, after {int(steps):,} steps", fontsize=9)
+        ax.set_xlabel("planning horizon (steps)")
+    axes[0][0].set_ylabel("mean evaluation return")
+    if len(table):
+        axes[0][-1].legend(fontsize=7, frameon=False)
+    fig.tight_layout()
+    return fig
+
+
 def benchmark_curves(episodes: pd.DataFrame, reference: pd.DataFrame | None = None,
                      span: float = 0.75, n_boot: int = 50):  # fmt: skip
     """Per task: our loess curves with bootstrap bands (solid) and the original's (dashed)."""

@@ -183,6 +183,25 @@ def evaluation_table(evaluations: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=AT_STEPS_COLUMNS)
 
 
+HORIZON_COLUMNS = ["task", "horizon", "value", "steps", "runs", "mean", "ci_low", "ci_high"]
+"""Columns of :func:`horizon_table`."""
+
+
+def horizon_table(evaluations: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
+    """:func:`evaluation_table` of the variants of :func:`fml.experiment.studies.horizon_variants`,
+    with their labels read back into ``horizon`` (int) and ``value`` (bool: a learned value at the
+    horizon's end); rows of other labels are left out."""
+    table = evaluation_table(evaluations, seed)
+    parts = table["agent"].str.extract(r"^horizon (\d+)( \+ value)?$")
+    keep = parts[0].notna()
+    out = table[keep].assign(horizon=parts[0][keep].astype(int), value=parts[1][keep].notna())
+    return (
+        out[HORIZON_COLUMNS]
+        .sort_values(["task", "steps", "value", "horizon"])
+        .reset_index(drop=True)
+    )
+
+
 GOAL_COLUMNS = [
     "task", "steps", "goal", "runs", "candidate", "mean", "ci_low", "ci_high", "baseline",
     "baseline_mean", "baseline_ci_low", "baseline_ci_high", "diff", "diff_ci_low",

@@ -318,6 +318,28 @@ def horizon_sweep(
 # -- 04 beyond the paper ----------------------------------------------------------------------------
 
 
+def horizon_variants(
+    horizons: Sequence[int], value: Mapping[str, Any], base: Mapping[str, Any] | None = None,
+) -> dict[str, dict[str, Any]]:  # fmt: skip
+    """Variants for :func:`ablation_runs` that ask how far ahead the agent must plan, with and
+    without a learned value at the horizon's end: ``"horizon H"`` (``base`` with ``horizon=H``)
+    and ``"horizon H + value"`` (the same plus ``value``'s settings, e.g. ``{"value": "fitted",
+    "value_interval": 500}``) for every H. :func:`fml.analysis.tables.horizon_table` reads the
+    labels back."""
+    if not horizons or any(int(h) < 1 for h in horizons):
+        raise ConfigError(f"horizons must be positive integers, got {list(horizons)}")
+    if value.get("value", "none") == "none":
+        raise ConfigError(
+            f"value must ask for a value (e.g. {{'value': 'fitted'}}), got {dict(value)}"
+        )
+    out: dict[str, dict[str, Any]] = {}
+    for h in horizons:
+        plain = {**(base or {}), "horizon": int(h)}
+        out[f"horizon {int(h)}"] = plain
+        out[f"horizon {int(h)} + value"] = {**plain, **value}
+    return out
+
+
 def _variant_agent(label: str, params: Mapping[str, Any]) -> tuple[str, dict[str, Any]]:
     """A variant's agent (its ``"agent"`` key, default ``dfm``) and its other parameters."""
     rest = dict(params)

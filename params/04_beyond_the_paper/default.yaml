@@ -15,3 +15,7 @@ store: results/beyond-default
 n_jobs: 2
 # the preset against the faithful agent on a report seed (not a tuning seed)
 preset_seeds: [0]
+# how far ahead the agent must plan, with and without the fitted value (CartPole, the seed above)
+horizon_task: CartPole-v1
+horizons: [3, 10, 40]
+horizon_value: {value: fitted, value_interval: 500}

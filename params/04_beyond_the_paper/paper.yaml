@@ -18,3 +18,9 @@ preset_sweep_file: params/sweeps/beyond-goals.yaml
 preset_variants:
   faithful: {fit_threads: 1}
   dfm_plus: {agent: dfm_plus, fit_threads: 1}
+# how far ahead the agent must plan, with and without the value (params/sweeps/beyond-horizon.yaml:
+# CartPole, tuning seeds 100-102, 10,000 steps, horizons 3-40), read from the same store
+horizon_sweep_file: params/sweeps/beyond-horizon.yaml
+horizons: [3, 5, 10, 20, 40]
+horizon_base: {fit_threads: 1}
+horizon_value: {value: fitted, value_interval: 500}

@@ -14,3 +14,6 @@ preset_variants:
   faithful: {population: 10, horizon: 5}
   dfm_plus: {agent: dfm_plus, population: 10, horizon: 5, value_interval: 100, value_members: 5}
 preset_seeds: [0]
+horizons: [2, 5]
+horizon_base: {population: 10}
+horizon_value: {value: fitted, value_interval: 100, value_members: 5}
