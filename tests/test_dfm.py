@@ -83,7 +83,7 @@ def test_dfm_plus_preset_follows_the_action_space_and_gives_way_to_params():
     box, discrete = configure_plus({}, "box"), configure_plus({}, "discrete")
     assert box.planner == DFM_PLUS["box"]["planner"] and box.planner_config.iterations == 4
     assert discrete.planner == "rhea" and discrete.value == "fitted"
-    assert discrete.value_interval == 500 and discrete.model.regressor == "tree"
+    assert discrete.value_interval == 250 and discrete.model.regressor == "tree"
     assert configure_plus({"value": "none"}, "discrete").value == "none"  # params win
     with pytest.raises(ConfigError, match="dfm_plus.*horizn"):
         configure_plus({"horizn": 3})

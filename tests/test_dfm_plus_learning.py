@@ -2,10 +2,11 @@
 fixed seed (its own file: the longest learning test, so that pytest-xdist can put it beside the
 others).
 
-The bar comes from the tuning slice (params/sweeps/beyond-tuning.yaml, docs/beyond-the-paper.md):
-at 5,000 steps the mean of the last 10 training episodes on seed 101 is 461.3 for the discrete
-preset (a fitted value at the horizon's end) and 246.2 for the faithful agent; seeds 100 and 102
-give 417.7 against 383.1 and 435.4 against 309.9.
+The bar comes from the tuning runs (docs/beyond-the-paper.md): at 5,000 steps the mean of the
+last 10 training episodes on seed 101 is 435.5 for the discrete preset (a fitted value at the
+horizon's end, refit every 250 steps; params/sweeps/beyond-value-probes.yaml) and 246.2 for the
+faithful agent (params/sweeps/beyond-tuning.yaml); seeds 100 and 102 give 398.5 against 383.1
+and 442.2 against 309.9.
 """
 
 import pytest

@@ -55,7 +55,7 @@ def test_horizon_variants_and_their_table_read_back_horizon_and_value():
     from fml.analysis import plots, tables
     from fml.settings import ConfigError
 
-    value = {"value": "fitted", "value_interval": 500}
+    value = {"value": "fitted", "value_interval": 250}
     v = studies.horizon_variants([3, 40], value, base={"fit_threads": 1})
     assert v == {
         "horizon 3": {"fit_threads": 1, "horizon": 3},

@@ -161,12 +161,12 @@ def configure(params: Mapping[str, Any], space: str | None = None, name: str = "
 
 DFM_PLUS: dict[str, dict[str, Any]] = {
     "box": {"planner": "cem", "iterations": 4, "population": 50},
-    "discrete": {"value": "fitted", "value_interval": 500},
+    "discrete": {"value": "fitted", "value_interval": 250},
 }
 """The ``dfm_plus`` preset: flat DFM parameters over the faithful defaults, by the task's kind of
 actions (one rule for any task, nothing per task): on box actions iCEM (4 iterations of 50
 plans) for the one-generation RHEA; on discrete actions a fitted value at the horizon's end
-(single trees, refit every 500 steps). docs/beyond-the-paper.md ("The dfm_plus preset") says
+(single trees, refit every 250 steps). docs/beyond-the-paper.md ("The dfm_plus preset") says
 how it was chosen, on tuning seeds 100-102 of ``params/sweeps/beyond-tuning.yaml`` and probes,
 and what it reached on seeds 0-4 (``params/sweeps/beyond-goals.yaml``). Parameters given with it
 win (``--set value=none``)."""

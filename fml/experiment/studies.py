@@ -324,7 +324,7 @@ def horizon_variants(
     """Variants for :func:`ablation_runs` that ask how far ahead the agent must plan, with and
     without a learned value at the horizon's end: ``"horizon H"`` (``base`` with ``horizon=H``)
     and ``"horizon H + value"`` (the same plus ``value``'s settings, e.g. ``{"value": "fitted",
-    "value_interval": 500}``) for every H. :func:`fml.analysis.tables.horizon_table` reads the
+    "value_interval": 250}``) for every H. :func:`fml.analysis.tables.horizon_table` reads the
     labels back."""
     if not horizons or any(int(h) < 1 for h in horizons):
         raise ConfigError(f"horizons must be positive integers, got {list(horizons)}")

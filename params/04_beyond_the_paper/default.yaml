@@ -18,4 +18,4 @@ preset_seeds: [0]
 # how far ahead the agent must plan, with and without the fitted value (CartPole, the seed above)
 horizon_task: CartPole-v1
 horizons: [3, 10, 40]
-horizon_value: {value: fitted, value_interval: 500}
+horizon_value: {value: fitted, value_interval: 250}

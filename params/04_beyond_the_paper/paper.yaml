@@ -23,4 +23,4 @@ preset_variants:
 horizon_sweep_file: params/sweeps/beyond-horizon.yaml
 horizons: [3, 5, 10, 20, 40]
 horizon_base: {fit_threads: 1}
-horizon_value: {value: fitted, value_interval: 500}
+horizon_value: {value: fitted, value_interval: 250}

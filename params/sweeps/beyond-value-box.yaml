@@ -8,7 +8,7 @@ tasks: [Pendulum-v1]
 agents:
   dfm:
     - {fit_threads: 1, planner: cem, iterations: 4, population: 50}
-    - {fit_threads: 1, planner: cem, iterations: 4, population: 50, value: fitted, value_interval: 500}
+    - {fit_threads: 1, planner: cem, iterations: 4, population: 50, value: fitted, value_interval: 250}
     - {fit_threads: 1, planner: cem, iterations: 4, population: 50, value: fitted, value_interval: 100}
 seeds: [100, 101, 102]
 steps: 10000
