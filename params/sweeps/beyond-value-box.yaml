@@ -10,6 +10,9 @@ agents:
     - {fit_threads: 1, planner: cem, iterations: 4, population: 50}
     - {fit_threads: 1, planner: cem, iterations: 4, population: 50, value: fitted, value_interval: 250}
     - {fit_threads: 1, planner: cem, iterations: 4, population: 50, value: fitted, value_interval: 100}
+    # and the planner itself: twice the iterations, or a shorter horizon (less model error per plan)
+    - {fit_threads: 1, planner: cem, iterations: 8, population: 50}
+    - {fit_threads: 1, planner: cem, iterations: 4, population: 50, horizon: 20}
 seeds: [100, 101, 102]
 steps: 10000
 store: results/beyond
