@@ -65,6 +65,11 @@ def test_a_variant_is_priced_by_its_own_runs_else_by_its_settings():
     # a variant without runs of its own is not priced by the other variants' runs
     v = estimate("CartPole-v1", "dfm", 1000, stored, value.config_hash, value.config)
     assert v.source == "prior x 2.0"
+    # a preset of dfm is priced from the faithful agent's prior, by its settings
+    plus = load_sweep({"tasks": ["CartPole-v1"], "seeds": [0], "steps": 1000,
+                       "agents": {"dfm_plus": {}}}).runs[0]  # fmt: skip
+    e = estimate("CartPole-v1", "dfm_plus", 1000, None, plus.config_hash, plus.config)
+    assert e.source.startswith("prior x") and e.seconds > 0
 
 
 def test_deadline_parsing():

@@ -157,8 +157,9 @@ def estimate(
                 return Estimate(float(scaled.median()), f"{tag}scaled ({len(runs)})")
     factor = settings_factor(config)
     tag = "" if factor == 1.0 else f" x {factor:.1f}"
-    if (task, agent) in PRIORS:
-        return Estimate(factor * PRIORS[task, agent] * (steps / PRIOR_STEPS) ** p, f"prior{tag}")
+    base = "dfm" if agent.startswith("dfm") else agent  # dfm_plus: the faithful agent's prior
+    if (task, base) in PRIORS:
+        return Estimate(factor * PRIORS[task, base] * (steps / PRIOR_STEPS) ** p, f"prior{tag}")
     if len(cell):  # a variant without runs of its own nor a prior: the cell's runs, any settings
         scaled = cell["wall_s"] * (steps / cell["steps"]) ** p
         return Estimate(float(scaled.median()), f"scaled ({len(cell)}, any settings)")
