@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -41,8 +42,9 @@ def save(
     regenerating an unchanged figure leaves its file unchanged in git."""
     folder = resolve_folder(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    if stamp:
-        fig.text(0.995, 0.002, stamp, ha="right", va="bottom", fontsize=6, color="0.45")
+    if stamp:  # wrapped to the figure's width (a long stamp would widen a tight bounding box)
+        text = textwrap.fill(stamp, width=max(int(fig.get_figwidth() * 20), 40))
+        fig.text(0.995, 0.0, text, ha="right", va="top", fontsize=6, color="0.45")
     paths = []
     for fmt in formats:
         p = folder / f"{name}.{fmt}"
