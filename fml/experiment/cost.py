@@ -128,6 +128,19 @@ class Estimate:
     ``prior`` or ``guess``."""
 
 
+def _from_runs(runs: pd.DataFrame, steps: int, p: float, tag: str = "",
+               note: str = "") -> Estimate | None:  # fmt: skip
+    """The median of ``runs`` at this budget, else their wall times scaled to it by the cost law
+    ``steps**p``; None without runs."""
+    same = runs[runs["steps"] == steps]
+    if len(same):
+        return Estimate(float(same["wall_s"].median()), f"{tag}stored ({len(same)}{note})")
+    if len(runs):
+        scaled = runs["wall_s"] * (steps / runs["steps"]) ** p
+        return Estimate(float(scaled.median()), f"{tag}scaled ({len(runs)}{note})")
+    return None
+
+
 def estimate(
     task: str, agent: str, steps: int, stored: pd.DataFrame | None = None,
     config_hash: str | None = None, config: dict | None = None,
@@ -136,34 +149,25 @@ def estimate(
     (:meth:`~fml.experiment.store.ResultsStore.index`) of ok runs; ``config_hash`` and ``config``
     (a request's) price a variant by its own stored runs, else by :func:`settings_factor`."""
     p = exponent(agent)
-    cell = pd.DataFrame()
+    factor = settings_factor(config)
+    cell = pd.DataFrame(columns=["steps", "wall_s"])
     if stored is not None and len(stored):
         cell = stored[(stored["task"] == task) & (stored["agent"] == agent)]
         cell = cell[cell["status"] == "ok"].dropna(subset=["wall_s"])
-        own = (
-            cell[cell["config_hash"] == config_hash]
-            if config_hash and "config_hash" in cell
-            else cell.iloc[:0]
-        )
-        for runs, tag in (
-            (own, "variant "),
-            (cell, "") if settings_factor(config) == 1.0 else (own, ""),
-        ):
-            same = runs[runs["steps"] == steps]
-            if len(same):
-                return Estimate(float(same["wall_s"].median()), f"{tag}stored ({len(same)})")
-            if len(runs):
-                scaled = runs["wall_s"] * (steps / runs["steps"]) ** p
-                return Estimate(float(scaled.median()), f"{tag}scaled ({len(runs)})")
-    factor = settings_factor(config)
+        if config_hash and "config_hash" in cell:
+            own = _from_runs(cell[cell["config_hash"] == config_hash], steps, p, "variant ")
+            if own:
+                return own
+        if factor == 1.0 and (e := _from_runs(cell, steps, p)):  # the faithful agent, a baseline
+            return e
     tag = "" if factor == 1.0 else f" x {factor:.1f}"
     base = "dfm" if agent.startswith("dfm") else agent  # dfm_plus: the faithful agent's prior
     if (task, base) in PRIORS:
         return Estimate(factor * PRIORS[task, base] * (steps / PRIOR_STEPS) ** p, f"prior{tag}")
-    if len(cell):  # a variant without runs of its own nor a prior: the cell's runs, any settings
-        scaled = cell["wall_s"] * (steps / cell["steps"]) ** p
-        return Estimate(float(scaled.median()), f"scaled ({len(cell)}, any settings)")
-    return Estimate(factor * DEFAULT_PER_STEP * steps, f"guess{tag}")
+    # a variant with neither runs of its own nor a prior: the cell's runs, whatever their settings
+    return _from_runs(cell, steps, p, note=", any settings") or Estimate(
+        factor * DEFAULT_PER_STEP * steps, f"guess{tag}"
+    )
 
 
 def store_index(stores: Iterable) -> pd.DataFrame:
