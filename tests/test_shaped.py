@@ -128,6 +128,30 @@ def test_fitted_value_iterates_towards_the_discounted_return():
         FittedValue(2, ValueConfig(), 0).fit()
 
 
+def test_fitted_value_predicts_what_its_sklearn_forest_predicts_bit_for_bit():
+    """The value predicts through the compiled tree kernels: the same numbers as sklearn's
+    ``predict`` of the forest it fitted (so stored dfm_plus runs keep their episodes), also after
+    a pickle round trip and for an agent saved before the packing (no ``_packed``)."""
+    import pickle
+
+    from fml.models.value import FittedValue, ValueConfig
+
+    rng = np.random.default_rng(11)
+    S = rng.normal(size=(700, 4)) * [1.0, 3.0, 0.1, 10.0]
+    r = np.sin(S[:, 0]) + S[:, 1] ** 2 + rng.normal(0, 0.1, size=700)
+    v = FittedValue(4, ValueConfig(0.9, 7), seed=2)
+    for i in range(len(S) - 1):
+        v.add(S[i], r[i], S[i + 1], i % 97 == 96)
+    probe = np.vstack([rng.normal(size=(37, 4)) * [1.0, 3.0, 0.1, 10.0], S[:20]])
+    for _ in range(3):
+        v.fit()
+        np.testing.assert_array_equal(v.predict(probe), v.model.predict(probe))
+    old = pickle.loads(pickle.dumps(v))
+    del old._packed  # as unpickled from before the packing
+    np.testing.assert_array_equal(old.predict(probe), v.model.predict(probe))
+    assert v.predict(probe[:0]).shape == (0,)
+
+
 def test_several_value_iterations_per_fit_equal_as_many_single_fits():
     from fml.models.value import FittedValue, ValueConfig
 

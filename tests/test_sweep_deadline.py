@@ -40,7 +40,7 @@ def test_a_variant_is_priced_by_its_own_runs_else_by_its_settings():
     import pandas as pd
 
     from fml.experiment.config import load_sweep
-    from fml.experiment.cost import PRIORS, settings_factor
+    from fml.experiment.cost import PRIORS, VALUE_COST, settings_factor
 
     cfg = load_sweep({"tasks": ["CartPole-v1"], "seeds": [0], "steps": 1000, "agents": {"dfm": [
         {}, {"regressor": "extra_trees", "regressor_params": {"n_estimators": 5}},
@@ -48,7 +48,7 @@ def test_a_variant_is_priced_by_its_own_runs_else_by_its_settings():
     faithful, ensemble, value, icem = cfg.runs
     assert settings_factor(faithful.config) == 1.0 and settings_factor(None) == 1.0
     assert settings_factor(ensemble.config) == pytest.approx(4.0)
-    assert settings_factor(value.config) == pytest.approx(2.0)
+    assert settings_factor(value.config) == pytest.approx(VALUE_COST) and VALUE_COST > 1.0
     assert 1.0 < settings_factor(icem.config) < 2.0
     # no stored runs: the faithful prior times the settings' factor
     e = estimate("CartPole-v1", "dfm", 1000, None, ensemble.config_hash, ensemble.config)
@@ -64,7 +64,7 @@ def test_a_variant_is_priced_by_its_own_runs_else_by_its_settings():
                     faithful.config).source == "variant stored (2)"  # fmt: skip
     # a variant without runs of its own is not priced by the other variants' runs
     v = estimate("CartPole-v1", "dfm", 1000, stored, value.config_hash, value.config)
-    assert v.source == "prior x 2.0"
+    assert v.source == f"prior x {VALUE_COST:.1f}"
     # a preset of dfm is priced from the faithful agent's prior, by its settings
     plus = load_sweep({"tasks": ["CartPole-v1"], "seeds": [0], "steps": 1000,
                        "agents": {"dfm_plus": {}}}).runs[0]  # fmt: skip

@@ -61,9 +61,11 @@ ENSEMBLE_MEMBER_COST = 0.75
 """Extra wall time per extra ensemble member, as a fraction of the faithful run's, when plans are
 rolled through the members' mean (measured at 2-10k steps on CartPole and Pendulum: 5 members
 ~4x, 10 members 7-9x; docs/beyond-the-paper.md)."""
-VALUE_COST = 2.0
-"""Wall time of a run with the fitted value over the faithful run's (CartPole tuning slice: 149
-against 75 s at 10k steps)."""
+VALUE_COST = 1.4
+"""Wall time of a run with the fitted value over the faithful run's, evaluation episodes aside
+(CartPole 10k, value refit every 250 steps, the value predicted through the compiled kernels:
+31.2 against 22.1 s of planning and fitting; 2x while the value predicted through sklearn,
+benchmarks/value_predict.py)."""
 PLAN_SHARE = 0.5
 """Share of a faithful run's time that scales with the planner's model steps per decision (iCEM
 4x50 walks 2x RHEA's model steps and measured 1.4-2x)."""

@@ -8,6 +8,10 @@ fits an :class:`~sklearn.ensemble.ExtraTreesRegressor` of states to them. Refit 
 thousand steps, the iterations accumulate with the data: ``V`` approaches the discounted return
 of the agent's recent behaviour. Batched: :meth:`FittedValue.predict` takes states
 ``(batch, obs_dim)``.
+
+Each fit is packed for the compiled tree kernels (:mod:`fml.models.trees`), which predict what
+sklearn's ``predict`` does bit for bit but without its per-call overhead (a planner asks for the
+value of each plan's end state at every decision: ~3 ms a call through sklearn for 100 states).
 """
 
 from __future__ import annotations
@@ -17,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from sklearn.ensemble import ExtraTreesRegressor
+
+from fml.models import trees
 
 
 @dataclass(frozen=True)
@@ -52,6 +58,7 @@ class FittedValue:
         self._end = np.empty(1024, dtype=bool)
         self.n = 0
         self.model: ExtraTreesRegressor | None = None
+        self._packed: trees.PackedTrees | None = None
         self.iterations = 0
         self.fit_seconds = 0.0
 
@@ -82,10 +89,11 @@ class FittedValue:
         for _ in range(c.iterations_per_fit):
             target = r.copy()
             if self.model is not None:
-                target += c.discount * np.where(end, 0.0, self.model.predict(S2))
+                target += c.discount * np.where(end, 0.0, self.predict(S2))
             model = ExtraTreesRegressor(n_estimators=c.members, min_samples_leaf=c.min_samples_leaf,
                                         random_state=self.seed + self.iterations)  # fmt: skip
             self.model = model.fit(S, target)
+            self._packed = trees.pack([self.model])
             self.iterations += 1
         self.fit_seconds += time.perf_counter() - t0
 
@@ -94,4 +102,7 @@ class FittedValue:
         states = np.asarray(states, dtype=np.float64)
         if self.model is None:
             return np.zeros(states.shape[0])
-        return self.model.predict(states)
+        packed = getattr(self, "_packed", None)
+        if packed is None:  # an agent saved before the value was packed
+            packed = self._packed = trees.pack([self.model])
+        return trees.predict(packed, states)[:, 0]
