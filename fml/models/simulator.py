@@ -14,6 +14,13 @@ from model quality). The state is rebuilt from the observation:
 Box2D tasks (LunarLander) cannot be set to a state: they raise :class:`UnsupportedTaskError`, as
 does any other task not listed. Observations are float32, so the rebuilt state is rounded to
 float32 precision.
+
+CartPole and Pendulum are also stepped **batched**: all plans at once in numpy, the same
+arithmetic as gymnasium's ``step`` in the same order and types (a numpy scalar's ``x**2`` is
+``pow(x, 2)``, which is not always ``x * x``: the batched code calls ``np.power`` with an array
+exponent, which is), so the rollouts equal the per-plan ones bit for bit (``tests/
+test_simulator.py``) at ~1/60 of the time (``benchmarks/simulator_speed.py``). Other tasks step
+plan by plan.
 """
 
 from __future__ import annotations
@@ -65,6 +72,83 @@ SETTERS = {
 """Tasks whose state can be set from an observation."""
 
 
+def _pow2(x: np.ndarray) -> np.ndarray:
+    """``x**2`` as a numpy scalar computes it (``pow``), elementwise."""
+    return np.power(x, np.full(x.shape, 2, dtype=x.dtype))
+
+
+def _pendulum_batch(env, obs: np.ndarray, actions: np.ndarray) -> Rollout:
+    """gymnasium's ``PendulumEnv.step`` for ``obs (pop, 3)`` over ``actions (pop, H, 1)``."""
+    pop, H, _ = actions.shape
+    th = np.arctan2(obs[:, 1], obs[:, 0])
+    thdot = obs[:, 2].astype(np.float64)
+    g, m, length, dt = env.g, env.m, env.l, env.dt
+    lo, hi = np.float32(-env.max_torque), np.float32(env.max_torque)
+    states = np.empty((pop, H, 3))
+    rewards = np.empty((pop, H))
+    for h in range(H):
+        u = np.clip(actions[:, h, 0].astype(np.float32), lo, hi)
+        costs = (_pow2(((th + np.pi) % (2 * np.pi)) - np.pi) + 0.1 * _pow2(thdot)
+                 + 0.001 * _pow2(u))  # fmt: skip
+        newthdot = thdot + (3 * g / (2 * length) * np.sin(th) + 3.0 / (m * length**2) * u) * dt
+        newthdot = np.clip(newthdot, -env.max_speed, env.max_speed)
+        th = th + newthdot * dt
+        thdot = newthdot
+        states[:, h, 0] = np.cos(th).astype(np.float32)
+        states[:, h, 1] = np.sin(th).astype(np.float32)
+        states[:, h, 2] = thdot.astype(np.float32)
+        rewards[:, h] = -costs
+    return Rollout(states, rewards, np.zeros((pop, H), dtype=bool))
+
+
+def _cartpole_batch(env, obs: np.ndarray, actions: np.ndarray) -> Rollout:
+    """gymnasium's ``CartPoleEnv.step`` (Euler, reward 1 a step and on the falling step) for
+    ``obs (pop, 4)`` over ``actions (pop, H, 1)``; after a termination the state stays and
+    rewards are 0."""
+    pop, H, _ = actions.shape
+    x, x_dot, theta, theta_dot = (obs[:, i].astype(np.float64) for i in range(4))
+    e = env
+    states = np.empty((pop, H, 4))
+    rewards = np.zeros((pop, H))
+    term = np.zeros((pop, H), dtype=bool)
+    done = np.zeros(pop, dtype=bool)
+    last = obs.astype(np.float32).astype(np.float64)
+    for h in range(H):
+        force = np.where(actions[:, h, 0].astype(np.int64) == 1, e.force_mag, -e.force_mag)
+        costheta, sintheta = np.cos(theta), np.sin(theta)
+        temp = (force + e.polemass_length * np.square(theta_dot) * sintheta) / e.total_mass
+        thetaacc = (e.gravity * sintheta - costheta * temp) / (
+            e.length * (4.0 / 3.0 - e.masspole * np.square(costheta) / e.total_mass))  # fmt: skip
+        xacc = temp - e.polemass_length * thetaacc * costheta / e.total_mass
+        nx = x + e.tau * x_dot
+        nx_dot = x_dot + e.tau * xacc
+        ntheta = theta + e.tau * theta_dot
+        ntheta_dot = theta_dot + e.tau * thetaacc
+        live = ~done
+        x, x_dot = np.where(live, nx, x), np.where(live, nx_dot, x_dot)
+        theta, theta_dot = np.where(live, ntheta, theta), np.where(live, ntheta_dot, theta_dot)
+        now = np.stack([x, x_dot, theta, theta_dot], axis=1).astype(np.float32)
+        last = np.where(live[:, None], now, last)
+        fell = (x < -e.x_threshold) | (x > e.x_threshold) | (theta < -e.theta_threshold_radians) | (
+            theta > e.theta_threshold_radians)  # fmt: skip
+        rewards[:, h] = np.where(live, 1.0, 0.0)
+        done = done | (live & fell)
+        term[:, h] = done
+        states[:, h] = last
+    return Rollout(states, rewards, term)
+
+
+def _batchable(task: str, env) -> bool:
+    """Whether ``task``'s env is the variant the batched step reproduces."""
+    if task == "CartPole-v1":
+        return env.kinematics_integrator == "euler" and not env._sutton_barto_reward
+    return task == "Pendulum-v1"
+
+
+BATCHED = {"CartPole-v1": _cartpole_batch, "Pendulum-v1": _pendulum_batch}
+"""Tasks stepped for all plans at once (module docstring)."""
+
+
 def supports(task: str) -> bool:
     """Whether :class:`SimulatorModel` can plan on ``task``."""
     return resolve(task) in SETTERS
@@ -74,12 +158,13 @@ class SimulatorModel:
     """The true dynamics of ``task`` with the forward-model API (``memory = 1``).
 
     ``rollout(history, actions (pop, H, A))`` returns the true next states, rewards and
-    termination flags; after a termination the state stays and rewards are 0.
+    termination flags; after a termination the state stays and rewards are 0. ``batched``: step
+    all plans at once where the task has a batched step (:data:`BATCHED`; the same numbers).
     """
 
     memory = 1
 
-    def __init__(self, task: str):
+    def __init__(self, task: str, batched: bool = True):
         env_id = resolve(task)
         if env_id not in SETTERS:
             raise UnsupportedTaskError(
@@ -94,11 +179,15 @@ class SimulatorModel:
         self.obs_dim = int(np.prod(self._env.observation_space.shape or ()))
         self.act_dim = self.spec.act_dim
         self.is_fitted = True
+        self._batch = BATCHED.get(env_id) if batched and _batchable(env_id, self._env) else None
+        """The batched step of the task (module docstring), or None: plan by plan."""
 
     def rollout(self, history: History, actions: np.ndarray) -> Rollout:
         actions = np.asarray(actions, dtype=np.float64)
         pop, H, _ = actions.shape
         hist = history.repeat(pop)
+        if self._batch is not None:
+            return self._batch(self._env, np.asarray(hist.obs[:, -1], dtype=np.float64), actions)
         states = np.empty((pop, H, self.obs_dim))
         rewards = np.zeros((pop, H))
         term = np.zeros((pop, H), dtype=bool)
