@@ -1,5 +1,5 @@
 """The true simulator's rollout, side by side: every plan stepped at once (the batched step of
-CartPole and the Pendulum, ``fml.models.simulator.BATCHED``) against plan by plan through
+CartPole, the Pendulum and the Acrobots, ``fml.models.simulator.BATCHED``) against plan by plan through
 gymnasium's own ``step``, on the same start states and plans (checked equal here as well as in
 ``tests/test_simulator.py``).
 
@@ -30,9 +30,14 @@ def case(task: str, pop: int, horizon: int, rng: np.random.Generator):
         t = rng.uniform(-np.pi, np.pi, pop)
         obs = np.stack([np.cos(t), np.sin(t), rng.uniform(-8, 8, pop)], axis=1)
         plans = rng.uniform(-2.0, 2.0, size=(pop, horizon, 1))
-    else:
+    elif task == "CartPole-v1":
         obs = rng.uniform(-0.05, 0.05, (pop, 4))
         plans = rng.integers(0, 2, size=(pop, horizon, 1)).astype(float)
+    else:  # the Acrobots, hanging near the bottom with some swing
+        t1, t2 = rng.uniform(-0.5, 0.5, (2, pop))
+        obs = np.stack([np.cos(t1), np.sin(t1), np.cos(t2), np.sin(t2),
+                        rng.uniform(-1, 1, pop), rng.uniform(-2, 2, pop)], axis=1)  # fmt: skip
+        plans = rng.integers(0, 3, size=(pop, horizon, 1)).astype(float)
     obs = obs.astype(np.float32).astype(np.float64)
     return History(obs[:, None, :], np.zeros((pop, 0, 1))), plans
 
@@ -45,7 +50,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     print(machine_report())
     print(f"{args.pop} plans x {args.horizon} steps; median of {args.rounds} interleaved rounds")
-    print(f"{'task':<14}{'plan by plan ms':>17}{'batched ms':>12}{'speedup':>9}")
+    print(f"{'task':<22}{'plan by plan ms':>17}{'batched ms':>12}{'speedup':>9}")
     rng = np.random.default_rng(0)
     for task in BATCHED:
         fast, slow = SimulatorModel(task), SimulatorModel(task, batched=False)
@@ -59,7 +64,7 @@ def main(argv=None) -> int:
                 model.rollout(hist, plans)
                 times[name].append(1e3 * (time.perf_counter() - t0))
         s, f = statistics.median(times["slow"]), statistics.median(times["fast"])
-        print(f"{task:<14}{s:>17.2f}{f:>12.3f}{s / f:>8.1f}x")
+        print(f"{task:<22}{s:>17.2f}{f:>12.3f}{s / f:>8.1f}x")
     return 0
 
 

@@ -57,11 +57,14 @@ def test_evaluate_planner_on_the_true_simulator():
     assert np.isfinite(res["ms_per_decision"]) and res["ms_per_decision"] >= 0
 
 
-@pytest.mark.parametrize("task", ["CartPole-v1", "Pendulum-v1"])
+@pytest.mark.parametrize(
+    "task", ["CartPole-v1", "Pendulum-v1", "fml/AcrobotHeight-v1", "Acrobot-v1"]
+)
 def test_the_batched_step_equals_the_plan_by_plan_one_bit_for_bit(task):
-    """CartPole and the Pendulum step all plans at once; the numbers are gymnasium's own, to the
-    last bit (states, rewards, terminations), from many start states, past the torque limits
-    and through terminations (CartPole: most plans fall within 40 steps from these starts)."""
+    """CartPole, the Pendulum and the Acrobots step all plans at once; the numbers are
+    gymnasium's own, to the last bit (states, rewards, terminations), from many start states,
+    past the torque and velocity limits and through terminations (CartPole and Acrobot-v1:
+    most plans end within 40 steps from these starts)."""
     from fml.models.simulator import BATCHED
 
     fast, slow = SimulatorModel(task), SimulatorModel(task, batched=False)
@@ -73,16 +76,21 @@ def test_the_batched_step_equals_the_plan_by_plan_one_bit_for_bit(task):
             t = rng.uniform(-np.pi, np.pi, pop)
             obs = np.stack([np.cos(t), np.sin(t), rng.uniform(-8, 8, pop)], axis=1)
             actions = rng.uniform(-3.0, 3.0, size=(pop, H, 1))
-        else:
+        elif task == "CartPole-v1":
             obs = rng.uniform(-0.2, 0.2, (pop, 4)) * [10.0, 1.0, 1.0, 1.0]
             actions = rng.integers(0, 2, size=(pop, H, 1)).astype(float)
+        else:  # both angles anywhere, velocities up to and past their bounds (4 pi, 9 pi)
+            t1, t2 = rng.uniform(-np.pi, np.pi, (2, pop))
+            obs = np.stack([np.cos(t1), np.sin(t1), np.cos(t2), np.sin(t2),
+                            rng.uniform(-14, 14, pop), rng.uniform(-30, 30, pop)], axis=1)  # fmt: skip
+            actions = rng.integers(0, 3, size=(pop, H, 1)).astype(float)
         obs = obs.astype(np.float32).astype(np.float64)  # as observations arrive
         hist = History(obs[:, None, :], np.zeros((pop, 0, 1)))
         a, b = fast.rollout(hist, actions), slow.rollout(hist, actions)
         np.testing.assert_array_equal(a.states, b.states)
         np.testing.assert_array_equal(a.rewards, b.rewards)
         np.testing.assert_array_equal(a.terminated, b.terminated)
-    if task == "CartPole-v1":
+    if task in ("CartPole-v1", "Acrobot-v1"):
         assert 0.2 < b.terminated[:, -1].mean() < 1.0  # terminations were exercised
     one = History(obs[:1, None, :], np.zeros((1, 0, 1)))  # one history for the whole population
     np.testing.assert_array_equal(

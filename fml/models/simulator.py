@@ -15,12 +15,12 @@ Box2D tasks (LunarLander) cannot be set to a state: they raise :class:`Unsupport
 does any other task not listed. Observations are float32, so the rebuilt state is rounded to
 float32 precision.
 
-CartPole and Pendulum are also stepped **batched**: all plans at once in numpy, the same
-arithmetic as gymnasium's ``step`` in the same order and types (a numpy scalar's ``x**2`` is
-``pow(x, 2)``, which is not always ``x * x``: the batched code calls ``np.power`` with an array
-exponent, which is), so the rollouts equal the per-plan ones bit for bit (``tests/
-test_simulator.py``) at ~1/60 of the time (``benchmarks/simulator_speed.py``). Other tasks step
-plan by plan.
+CartPole, the Pendulum and the Acrobots are also stepped **batched**: all plans at once in
+numpy, the same arithmetic as gymnasium's ``step`` in the same order and types (a numpy
+scalar's ``x**2`` is ``pow(x, 2)``, which is not always ``x * x``: the batched code calls
+``np.power`` with an array exponent, which is), so the rollouts equal the per-plan ones bit for
+bit (``tests/test_simulator.py``) at a tenth to a fiftieth of the time
+(``benchmarks/simulator_speed.py``). Other tasks (Swimmer) step plan by plan.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from fml.envs import resolve
+from fml.envs import ACROBOT_HEIGHT_ID, AcrobotHeightEnv, resolve
 from fml.types import ActionSpec, History, Rollout
 
 
@@ -138,14 +138,87 @@ def _cartpole_batch(env, obs: np.ndarray, actions: np.ndarray) -> Rollout:
     return Rollout(states, rewards, term)
 
 
+def _acrobot_derivs(e, y: list[np.ndarray], a: np.ndarray) -> list[np.ndarray]:
+    """gymnasium's ``AcrobotEnv._dsdt`` ("book" dynamics) elementwise, its expression order kept
+    (numpy values' squares through :func:`_pow2`, Python constants as Python floats), for the
+    state ``y = [theta1, theta2, dtheta1, dtheta2]`` of every plan and their torques ``a``."""
+    th1, th2, dth1, dth2 = y
+    m1, m2, l1 = e.LINK_MASS_1, e.LINK_MASS_2, e.LINK_LENGTH_1
+    lc1, lc2, I1, I2, g = e.LINK_COM_POS_1, e.LINK_COM_POS_2, e.LINK_MOI, e.LINK_MOI, 9.8
+    pi = np.pi
+    d1 = m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * np.cos(th2)) + I1 + I2
+    d2 = m2 * (lc2**2 + l1 * lc2 * np.cos(th2)) + I2
+    phi2 = m2 * lc2 * g * np.cos(th1 + th2 - pi / 2.0)
+    phi1 = (-m2 * l1 * lc2 * _pow2(dth2) * np.sin(th2)
+            - 2 * m2 * l1 * lc2 * dth2 * dth1 * np.sin(th2)
+            + (m1 * lc1 + m2 * l1) * g * np.cos(th1 - pi / 2)
+            + phi2)  # fmt: skip
+    ddth2 = (a + d2 / d1 * phi1 - m2 * l1 * lc2 * _pow2(dth1) * np.sin(th2) - phi2) / (
+        m2 * lc2**2 + I2 - _pow2(d2) / d1)  # fmt: skip
+    ddth1 = -(d2 * ddth2 + phi1) / d1
+    return [dth1, dth2, ddth1, ddth2]
+
+
+def _acrobot_batch(env, obs: np.ndarray, actions: np.ndarray) -> Rollout:
+    """gymnasium's ``AcrobotEnv.step`` (one RK4 step of ``dt``, angles wrapped, velocities
+    bounded) for ``obs (pop, 6)`` over ``actions (pop, H, 1)``; the reward and termination of
+    ``Acrobot-v1`` (-1 a step, the tip above the bar ends it) or of ``fml/AcrobotHeight-v1``
+    (the tip height, no end)."""
+    pop, H, _ = actions.shape
+    e = env
+    height = isinstance(e, AcrobotHeightEnv)
+    y = [np.arctan2(obs[:, 1], obs[:, 0]), np.arctan2(obs[:, 3], obs[:, 2]),
+         obs[:, 4].astype(np.float64), obs[:, 5].astype(np.float64)]  # fmt: skip
+    torques = np.asarray(e.AVAIL_TORQUE, dtype=np.float64)
+    states = np.empty((pop, H, 6))
+    rewards = np.zeros((pop, H))
+    term = np.zeros((pop, H), dtype=bool)
+    done = np.zeros(pop, dtype=bool)
+    last = obs.astype(np.float32).astype(np.float64)
+    dt = e.dt - 0  # rk4's step: t[1] - t[0] of t = [0, dt]
+    dt2 = dt / 2.0
+    for h in range(H):
+        a = torques[actions[:, h, 0].astype(np.int64)]
+        k1 = _acrobot_derivs(e, y, a)
+        k2 = _acrobot_derivs(e, [y[i] + dt2 * k1[i] for i in range(4)], a)
+        k3 = _acrobot_derivs(e, [y[i] + dt2 * k2[i] for i in range(4)], a)
+        k4 = _acrobot_derivs(e, [y[i] + dt * k3[i] for i in range(4)], a)
+        ns = [y[i] + dt / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]) for i in range(4)]
+        for i in (0, 1):  # wrap(x, -pi, pi)
+            diff = np.pi - (-np.pi)
+            while (ns[i] > np.pi).any():
+                ns[i] = np.where(ns[i] > np.pi, ns[i] - diff, ns[i])
+            while (ns[i] < -np.pi).any():
+                ns[i] = np.where(ns[i] < -np.pi, ns[i] + diff, ns[i])
+        ns[2] = np.minimum(np.maximum(ns[2], -e.MAX_VEL_1), e.MAX_VEL_1)
+        ns[3] = np.minimum(np.maximum(ns[3], -e.MAX_VEL_2), e.MAX_VEL_2)
+        live = ~done
+        y = [np.where(live, ns[i], y[i]) for i in range(4)]
+        now = np.stack([np.cos(y[0]), np.sin(y[0]), np.cos(y[1]), np.sin(y[1]), y[2], y[3]],
+                       axis=1).astype(np.float32)  # fmt: skip
+        last = np.where(live[:, None], now, last)
+        if height:
+            rewards[:, h] = np.where(live, -np.cos(y[0]) - np.cos(y[0] + y[1]), 0.0)
+        else:
+            ended = -np.cos(y[0]) - np.cos(y[1] + y[0]) > 1.0
+            rewards[:, h] = np.where(live, np.where(ended, 0.0, -1.0), 0.0)
+            done = done | (live & ended)
+        term[:, h] = done
+        states[:, h] = last
+    return Rollout(states, rewards, term)
+
+
 def _batchable(task: str, env) -> bool:
     """Whether ``task``'s env is the variant the batched step reproduces."""
     if task == "CartPole-v1":
         return env.kinematics_integrator == "euler" and not env._sutton_barto_reward
+    if task in ("Acrobot-v1", ACROBOT_HEIGHT_ID):
+        return env.book_or_nips == "book" and env.torque_noise_max == 0 and env.dt == 0.2
     return task == "Pendulum-v1"
 
 
-BATCHED = {"CartPole-v1": _cartpole_batch, "Pendulum-v1": _pendulum_batch}
+BATCHED = {"CartPole-v1": _cartpole_batch, "Pendulum-v1": _pendulum_batch,
+           "Acrobot-v1": _acrobot_batch, ACROBOT_HEIGHT_ID: _acrobot_batch}  # fmt: skip
 """Tasks stepped for all plans at once (module docstring)."""
 
 
