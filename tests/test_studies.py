@@ -82,3 +82,54 @@ def test_horizon_variants_and_their_table_read_back_horizon_and_value():
     assert (table["runs"] == 2).all()
     fig = plots.horizon_value_plot(table)
     assert len(fig.axes) == 1 and len(fig.axes[0].lines) == 2
+
+
+@pytest.mark.slow
+def test_the_planner_comparison_from_a_sweep_store_is_the_direct_one(tmp_path, monkeypatch, capsys):
+    """Paper scale keeps the planner comparison's learned runs in a sweep's store and its
+    simulator evaluations beside them: the same numbers as computing them in the notebook; a
+    second reading computes nothing; settings the file lacks fail before any compute; a planner
+    that cannot act in a task is skipped by the sweep (mcts on box, mppi on discrete)."""
+    import yaml
+
+    from fml.experiment.config import load_sweep
+    from fml.settings import ConfigError
+
+    facts = dict(tasks=["CartPole-v1", "Pendulum-v1"], budgets=[200], episodes=1,
+                 learned_steps=150, seeds=[0], horizon=5, planners=None)  # fmt: skip
+    planners = ["rhea", "cem", "mcts", "mppi"]
+    spec = {"tasks": facts["tasks"], "seeds": [0], "steps": 150, "store": str(tmp_path / "st"),
+            "agents": {"dfm": [studies._planner_params(p, 200, 5) for p in planners]}}  # fmt: skip
+    path = tmp_path / "planners.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    cfg = load_sweep(str(path))
+    assert len(cfg.runs) == 6 and len(cfg.skipped) == 2  # 3 planners a task
+    facts["planners"] = ["rhea", "cem", "mcts"]  # CartPole's three of them
+    facts["tasks"] = ["CartPole-v1"]
+    nothing = studies.planner_comparison(**facts, sweep_file=str(path), compute=False)
+    assert nothing.empty and "3 simulator evaluations not stored" in capsys.readouterr().out
+    direct = studies.planner_comparison(**facts)
+    stored = studies.planner_comparison(**facts, sweep_file=str(path), compute=True)
+    key = ["world", "planner", "seed"]
+    a, b = (df.sort_values(key).reset_index(drop=True) for df in (direct, stored))
+    assert len(a) == 6 and a[key + ["mean_return"]].equals(b[key + ["mean_return"]])
+
+    def no_compute(*args, **kwargs):
+        raise AssertionError("computed")
+
+    monkeypatch.setattr(studies, "evaluate_planner", no_compute)
+    monkeypatch.setattr(studies, "run", no_compute)
+    again = studies.planner_comparison(**facts, sweep_file=str(path), compute=False)
+    assert again.equals(stored)
+    with pytest.raises(ConfigError, match="no run of dfm"):
+        studies.planner_comparison(**{**facts, "budgets": [400]}, sweep_file=str(path),
+                                   compute=False)  # fmt: skip
+
+
+def test_planner_bars_say_so_where_nothing_is_stored_yet():
+    from fml.analysis import plots
+
+    empty = pd.DataFrame(columns=["task", "world", "planner", "budget", "seed", "mean_return",
+                                  "ms_per_decision"])  # fmt: skip
+    fig = plots.planner_bars(empty)
+    assert "no planner results stored yet" in fig.axes[0].texts[0].get_text()

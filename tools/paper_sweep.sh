@@ -2,6 +2,8 @@
 # Run the paper-scale sweep from its own git worktree, at a tagged commit, with its own venv, so
 # that work in progress, a relock or `make clean` in the development checkout never touches it.
 # Finished runs land in THIS checkout's results/paper/ (tracked in git): commit them from here.
+# STORE=results/paper-planners (a path in this checkout) sends them to another tracked store, for
+# the sweep files that keep their own (params/sweeps/paper-planners.yaml).
 #
 #   bash tools/paper_sweep.sh [TAG] [SWEEP_FILE] [CORES] [DEADLINE] [SWEEP OPTIONS...]
 #   e.g. bash tools/paper_sweep.sh paper-v7 params/sweeps/paper.yaml 1 18:20 --partial
@@ -40,11 +42,12 @@ make -C "$wt" venv
 # checkpoints of unfinished runs carried in git from another machine (python -m fml carry save)
 # go back where the sweep looks for them first
 make -C "$top" venv >/dev/null
-"$top/.venv/bin/python" -m fml carry restore "$top/results/paper"
+store="$top/${STORE:-results/paper}"
+"$top/.venv/bin/python" -m fml carry restore "$store"
 n=$(echo "$cores" | tr ',' '\n' | wc -l)
-args=(sweep "$sweep" --store "$top/results/paper" --n-jobs "$n" --quiet)
+args=(sweep "$sweep" --store "$store" --n-jobs "$n" --quiet)
 [ -n "$deadline" ] && args+=(--deadline "$deadline")
 args+=("$@")
 cd "$wt"
-echo "paper sweep: $sweep from $tag ($(git rev-parse --short HEAD)) on cores $cores into $top/results/paper"
+echo "paper sweep: $sweep from $tag ($(git rev-parse --short HEAD)) on cores $cores into $store"
 exec taskset -c "$cores" nice -n 5 .venv/bin/python -m fml "${args[@]}"

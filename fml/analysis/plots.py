@@ -141,8 +141,15 @@ def timing_bars(timings: pd.DataFrame):
 
 
 def planner_bars(results: pd.DataFrame):
-    """Mean return (top) and ms per decision (bottom) per planner, budget and world, per task."""
+    """Mean return (top) and ms per decision (bottom) per planner, budget and world, per task (a
+    note instead where nothing is stored yet: a store-backed comparison at paper scale)."""
     tasks = list(results["task"].unique())
+    if not tasks:
+        fig, ax = plt.subplots(figsize=(6, 1.2))
+        ax.axis("off")
+        ax.text(0.5, 0.5, "no planner results stored yet (the missing ones are listed above)",
+                ha="center", va="center")  # fmt: skip
+        return fig
     fig, axes = plt.subplots(2, len(tasks), figsize=(6 * len(tasks), 6.5), squeeze=False)
     for j, task in enumerate(tasks):
         d = results[results["task"] == task].copy()

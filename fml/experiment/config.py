@@ -54,6 +54,17 @@ SWEEP_KEYS = {
 REQUIRED_KEYS = ("tasks", "agents", "seeds", "steps")
 
 
+def _planner_space_mismatch(config: Any, kind: str) -> str | None:
+    """The name of ``config``'s planner (an agent that plans, e.g. dfm) where that planner
+    cannot act in ``kind`` actions (mcts on box, mppi on discrete), else None."""
+    from fml.planners import PLANNERS
+
+    name = getattr(config, "planner", None)
+    if not isinstance(name, str) or name not in PLANNERS.names():
+        return None
+    return None if kind in PLANNERS.get(name).meta.get("spaces", ()) else name
+
+
 @dataclass(frozen=True)
 class RunRequest:
     """One run of a sweep, fully resolved and validated."""
@@ -249,6 +260,14 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
                     task_config = entry.make_config(dict(params), kinds[t])  # a preset by actions
                 except ConfigError as exc:
                     raise _err(where, key, f"{t}: {exc}") from None
+                planner = _planner_space_mismatch(task_config, kinds[t])
+                if planner:
+                    if not skip:
+                        raise _err(
+                            where, key, f"planner {planner!r} cannot act in {t} ({kinds[t]})"
+                        )
+                    skipped.append(f"{name} with planner {planner} on {t} ({kinds[t]} actions)")
+                    continue
                 ident = run_identity(t, name, task_config, steps, evaluation)
                 for s in seeds_by_agent.get(name, seeds_by_agent["default"]):
                     runs.append(RunRequest(t, name, dict(params), as_dict(task_config), s, steps,

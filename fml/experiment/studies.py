@@ -255,6 +255,7 @@ def planners_for(task: str) -> list[str]:
 def planner_comparison(
     tasks: Sequence[str], budgets: Sequence[int], episodes: int, learned_steps: int,
     seeds: Sequence[int], horizon: int = 40, planners: Sequence[str] | None = None,
+    sweep_file: str = "", compute: bool = True,
 ) -> pd.DataFrame:  # fmt: skip
     """Every planner (or ``planners``) at equal model-step budgets, on the true simulator and on
     the learned model.
@@ -262,10 +263,15 @@ def planner_comparison(
     ``world="simulator"``: mean return over ``episodes`` full episodes. ``world="learned"``: the
     DFM agent trained ``learned_steps`` steps with that planner; mean return of its last 5
     episodes. Columns: task, world, planner, budget, seed, mean_return, ms_per_decision.
+
+    ``sweep_file`` (e.g. ``params/sweeps/paper-planners.yaml``): the learned runs are that sweep's,
+    kept in its store (resumable, run in the background by ``python -m fml sweep``), and each
+    simulator evaluation is kept beside them (``<store>/simulator/``); the file must hold a run
+    for every task, planner, budget and seed asked for. ``compute=False`` then computes nothing:
+    what is stored is read, and what is missing is listed with the learned runs' estimated cost.
     """
     from fml.models.simulator import supports
 
-    rows = []
     for t in tasks:
         unknown = [p for p in planners or () if p not in planners_for(t)]
         if unknown:
@@ -274,21 +280,97 @@ def planner_comparison(
             )
     jobs = [(t, p, b, s) for t in tasks for p in planners_for(t) if not planners or p in planners
             for b in budgets for s in seeds]  # fmt: skip
+    if sweep_file:
+        return _stored_planner_comparison(jobs, episodes, learned_steps, horizon, sweep_file,
+                                          compute)  # fmt: skip
+    rows = []
     for task, planner, budget, seed in tqdm(jobs, desc="planners", unit="setting"):
-        extra = {} if planner == "mcts" else {"horizon": horizon}
         if supports(task):
-            r = evaluate_planner(task, planner, budget, episodes, seed, extra)
-            rows.append({"task": resolve(task), "world": "simulator", "planner": planner,
-                         "budget": budget, "seed": seed, "mean_return": r["mean_return"],
-                         "ms_per_decision": r["ms_per_decision"]})  # fmt: skip
-        res = run(prepare("dfm", task, learned_steps, seed,
-                          {"planner": planner, "budget": budget, **extra}))  # fmt: skip
-        ep = res.episodes[~res.episodes["cut"]]
-        ms = 1000 * res.timings["plan"] / max(res.timings["decisions"], 1)
-        rows.append({"task": resolve(task), "world": "learned", "planner": planner,
-                     "budget": budget, "seed": seed, "mean_return": ep["return"].tail(5).mean(),
-                     "ms_per_decision": ms})  # fmt: skip
+            rows.append(_simulator_row(task, planner, budget, seed, episodes, horizon))
+        res = run(
+            prepare("dfm", task, learned_steps, seed, _planner_params(planner, budget, horizon))
+        )
+        rows.append(_learned_row(task, planner, budget, seed, res.episodes, res.timings))
     return pd.DataFrame(rows)
+
+
+def _planner_params(planner: str, budget: int, horizon: int) -> dict[str, Any]:
+    """The DFM parameters of one planner comparison setting (MCTS takes no horizon)."""
+    extra = {} if planner == "mcts" else {"horizon": horizon}
+    return {"planner": planner, "budget": budget, **extra}
+
+
+def _simulator_row(task: str, planner: str, budget: int, seed: int, episodes: int,
+                   horizon: int) -> dict[str, Any]:  # fmt: skip
+    extra = {} if planner == "mcts" else {"horizon": horizon}
+    r = evaluate_planner(task, planner, budget, episodes, seed, extra)
+    return {"task": resolve(task), "world": "simulator", "planner": planner, "budget": budget,
+            "seed": seed, "mean_return": r["mean_return"],
+            "ms_per_decision": r["ms_per_decision"]}  # fmt: skip
+
+
+def _learned_row(task: str, planner: str, budget: int, seed: int, episodes: pd.DataFrame,
+                 timings: Mapping[str, float]) -> dict[str, Any]:  # fmt: skip
+    ep = episodes[~episodes["cut"]]
+    ms = 1000 * timings.get("plan", 0.0) / max(timings.get("decisions", 1), 1)
+    return {"task": resolve(task), "world": "learned", "planner": planner, "budget": budget,
+            "seed": seed, "mean_return": ep["return"].tail(5).mean(),
+            "ms_per_decision": ms}  # fmt: skip
+
+
+def _stored_planner_comparison(
+    jobs: Sequence[tuple[str, str, int, int]], episodes: int, learned_steps: int, horizon: int,
+    sweep_file: str, compute: bool,
+) -> pd.DataFrame:  # fmt: skip
+    """:func:`planner_comparison` from a sweep file's store (its docstring)."""
+    import json
+
+    from fml.experiment.config import load_sweep
+    from fml.experiment.store import ResultsStore
+    from fml.experiment.sweep import estimate_sweep, sweep
+    from fml.models.simulator import supports
+
+    cfg = load_sweep(sweep_file)
+    by_setting = {}
+    for req in cfg.runs:
+        pc = req.config.get("planner_config", {})
+        if req.agent == "dfm" and req.steps == learned_steps:
+            by_setting[req.task, req.config["planner"], pc.get("budget"), req.seed] = req
+    run_ids = {}
+    for t, p, b, s in jobs:
+        found = by_setting.get((resolve(t), p, b, s))
+        want = _planner_params(p, b, horizon)
+        if found is None or any(found.params.get(k) != v for k, v in want.items()):
+            raise ConfigError(f"{cfg.source}: no run of dfm with {want} on {resolve(t)}, seed {s},"
+                              f" {learned_steps} steps (the parameters ask for it)")  # fmt: skip
+        run_ids[t, p, b, s] = found.run_id
+    print(sweep(sweep_file).summary() if compute else estimate_sweep(sweep_file))
+    store = ResultsStore(cfg.store)
+    sim_dir = cfg.store / "simulator"
+    rows, missing = [], []
+    for t, p, b, s in jobs:
+        if supports(t):
+            key = f"{resolve(t).replace('/', '-')}__{p}__b{b}__h{horizon}__e{episodes}__s{s}.json"
+            path = sim_dir / key
+            if path.exists():
+                rows.append(json.loads(path.read_text()))
+            elif compute:
+                row = _simulator_row(t, p, b, s, episodes, horizon)
+                sim_dir.mkdir(parents=True, exist_ok=True)
+                path.write_text(json.dumps(row, indent=1) + "\n")
+                rows.append(row)
+            else:
+                missing.append(f"simulator {key}")
+        path = store.file(run_ids[t, p, b, s])
+        meta = store.read_meta(path) if path.exists() else {}
+        if meta.get("status") == "ok":
+            eps = store.load([run_ids[t, p, b, s]])
+            rows.append(_learned_row(t, p, b, s, eps, meta.get("timings", {})))
+    if missing:
+        print(f"{len(missing)} simulator evaluations not stored (compute=True computes them):")
+        print("\n".join("  " + m for m in missing))
+    return pd.DataFrame(rows, columns=["task", "world", "planner", "budget", "seed",
+                                       "mean_return", "ms_per_decision"])  # fmt: skip
 
 
 def param_sweep(
