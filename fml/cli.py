@@ -164,7 +164,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from fml.paths import SCALE_FIGURES
 
     t0 = time.perf_counter()
-    done = reproduce(args.scale, args.notebooks or None)
+    done = reproduce(args.scale, args.notebooks or None, parse_assignments(args.set))
     print(f"\nran {len(done)} notebooks at scale {args.scale!r} in {time.perf_counter() - t0:.0f}s "
           f"({', '.join(f'{n} {s:.0f}s' for n, s in done)}); executed copies in {EXECUTED_DIR}")  # fmt: skip
     folder = SCALE_FIGURES[args.scale] if args.scale in SCALE_FIGURES else SCALE_FIGURES["default"]
@@ -385,6 +385,9 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("reproduce", help="run every notebook with papermill; regenerate figures/")
     r.add_argument("--scale", default="default", help="smoke | default | paper")
     r.add_argument("--notebooks", nargs="*", help="only these notebooks (default: all)")
+    r.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="notebook parameter over the scale's file (repeatable; every notebook run "
+                        "must have it), e.g. --set compute=true")  # fmt: skip
     r.set_defaults(func=_cmd_reproduce)
     q = sub.add_parser("study", help="a small study through the CLI: random and DFM agents")
     q.add_argument("--steps", type=int, default=3000, help="steps per run")

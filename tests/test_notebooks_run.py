@@ -46,6 +46,22 @@ def test_notebook_list_and_params_files_agree():
         assert "figures_dir" in notebook_parameters(name)
 
 
+def test_reproduce_checks_its_overrides_before_running_anything(capsys, monkeypatch):
+    import fml.experiment.notebooks as nbmod
+    from fml.cli import main
+
+    def never(*args, **kwargs):
+        raise AssertionError("a notebook ran")
+
+    monkeypatch.setattr(nbmod, "run_notebook", never)
+    args = ["reproduce", "--scale", "smoke", "--notebooks", "02_planner_comparison"]
+    assert main([*args, "--set", "compte=true"]) == 2
+    err = capsys.readouterr().err
+    assert "compte" in err and "compute" in err
+    with pytest.raises(ConfigError, match="00_quickstart overrides"):  # not a parameter of 00
+        nbmod.reproduce("smoke", ["02_planner_comparison", "00_quickstart"], {"compute": True})
+
+
 def test_unknown_parameter_is_an_error_naming_the_key(tmp_path, monkeypatch):
     import fml.experiment.notebooks as nbmod
 

@@ -133,3 +133,27 @@ def test_planner_bars_say_so_where_nothing_is_stored_yet():
                                   "ms_per_decision"])  # fmt: skip
     fig = plots.planner_bars(empty)
     assert "no planner results stored yet" in fig.axes[0].texts[0].get_text()
+
+
+@pytest.mark.slow
+def test_model_accuracy_keeps_each_dataset_and_reads_it_back(tmp_path, monkeypatch, capsys):
+    """Paper scale keeps each dataset's tables as computed: the same tables as computing them
+    at once, read back without computing, never read for other settings."""
+    facts = dict(tasks=["CartPole-v1"], sources=["random", "dfm"], setups=["tree_delta", "ridge"],
+                 steps=300, seeds=[0], horizon=10, max_starts=5,
+                 source_params={"dfm": {"population": 10, "horizon": 5}})  # fmt: skip
+    parts = str(tmp_path / "parts")
+    e0, t0 = studies.model_accuracy(**facts, parts_dir=parts, compute=False)
+    assert e0.empty and t0.empty and "2 of 2 datasets not computed" in capsys.readouterr().out
+    direct, _ = studies.model_accuracy(**facts)
+    kept, kept_t = studies.model_accuracy(**facts, parts_dir=parts)
+    assert kept.equals(direct) and len(kept_t) == 4
+
+    def no_compute(*args, **kwargs):
+        raise AssertionError("computed")
+
+    monkeypatch.setattr(studies, "collect", no_compute)
+    again, again_t = studies.model_accuracy(**facts, parts_dir=parts, compute=False)
+    assert again.equals(kept) and again_t[["setup", "rows"]].equals(kept_t[["setup", "rows"]])
+    other, _ = studies.model_accuracy(**{**facts, "horizon": 8}, parts_dir=parts, compute=False)
+    assert other.empty  # other settings: nothing read

@@ -109,10 +109,20 @@ def tree_figure(estimator, names: Sequence[str], depth: int = 2):
     return fig
 
 
+def nothing_yet(text: str):
+    """A figure that says ``text``: where a store-backed study has nothing stored yet."""
+    fig, ax = plt.subplots(figsize=(6, 1.2))
+    ax.axis("off")
+    ax.text(0.5, 0.5, text, ha="center", va="center")
+    return fig
+
+
 def error_vs_depth(errors: pd.DataFrame, target: str = "state"):
     """Normalised open-loop error against rollout depth per model setup (band: range over seeds),
     one panel per task and data source."""
     d = errors[errors["target"] == target]
+    if d.empty:
+        return nothing_yet("no model errors computed yet (the missing datasets are listed above)")
     g = sns.relplot(data=d, x="depth", y="normalised", hue="setup", col="task", row="source",
                     kind="line", errorbar=("pi", 100), height=3.2, aspect=1.3,
                     facet_kws={"sharey": False})  # fmt: skip
@@ -128,6 +138,8 @@ def error_vs_depth(errors: pd.DataFrame, target: str = "state"):
 
 def timing_bars(timings: pd.DataFrame):
     """Fit seconds and predict microseconds per (plan x step) for each model setup."""
+    if timings.empty:
+        return nothing_yet("no model timings computed yet (the missing datasets are listed above)")
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
     sns.barplot(data=timings, x="setup", y="fit_s", hue="task", ax=axes[0])
     sns.barplot(data=timings, x="setup", y="predict_us_per_step", hue="task", ax=axes[1])
@@ -145,11 +157,7 @@ def planner_bars(results: pd.DataFrame):
     note instead where nothing is stored yet: a store-backed comparison at paper scale)."""
     tasks = list(results["task"].unique())
     if not tasks:
-        fig, ax = plt.subplots(figsize=(6, 1.2))
-        ax.axis("off")
-        ax.text(0.5, 0.5, "no planner results stored yet (the missing ones are listed above)",
-                ha="center", va="center")  # fmt: skip
-        return fig
+        return nothing_yet("no planner results stored yet (the missing ones are listed above)")
     fig, axes = plt.subplots(2, len(tasks), figsize=(6 * len(tasks), 6.5), squeeze=False)
     for j, task in enumerate(tasks):
         d = results[results["task"] == task].copy()

@@ -132,18 +132,24 @@ def run_notebook(
 
 
 def reproduce(
-    scale: str = "default", names: Sequence[str] | None = None
-) -> list[tuple[str, float]]:
+    scale: str = "default", names: Sequence[str] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+) -> list[tuple[str, float]]:  # fmt: skip
     """Run every notebook (or ``names``) at ``scale``, each rendered as HTML into the scale's
-    reports folder (``paths.SCALE_REPORTS``); all parameter files are checked first."""
+    reports folder (``paths.SCALE_REPORTS``); all parameter files (and ``overrides``, parameters
+    over them that every notebook run must have) are checked first."""
     names = list(names or NOTEBOOKS)
     for n in names:
         load_params(n, scale)
+        accepted = notebook_parameters(n)
+        for key in overrides or {}:
+            if key not in accepted:
+                raise unknown_key_error(key, list(accepted), f"{n} overrides")
     done = []
     for n in names:
         t0 = time.perf_counter()
         print(f"[{time.strftime('%H:%M:%S')}] {n} ({scale}) ...", flush=True)
-        run_notebook(n, scale, report_dir=SCALE_REPORTS.get(scale))
+        run_notebook(n, scale, overrides, report_dir=SCALE_REPORTS.get(scale))
         done.append((n, time.perf_counter() - t0))
         print(f"[{time.strftime('%H:%M:%S')}] {n} done in {done[-1][1]:.0f}s", flush=True)
     return done

@@ -185,45 +185,92 @@ def model_accuracy(
     tasks: Sequence[str], sources: Sequence[str], setups: Sequence[str], steps: int,
     seeds: Sequence[int], horizon: int, max_starts: int = 100,
     source_params: Mapping[str, Mapping[str, Any]] | None = None,
+    parts_dir: str = "", compute: bool = True,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
     """Open-loop error over depth 1..horizon for every task x data source x model setup x seed.
 
     Episodes alternate between fitting and testing. Returns ``(errors, timings)``: errors as
     :func:`~fml.analysis.model_error.open_loop_error` plus task/source/setup/seed; timings with
     fit seconds, predict microseconds per (plan x step) and the supported horizon.
+
+    ``parts_dir`` (paper scale: ``results/paper-accuracy``): each dataset's (task x source x
+    seed) tables are kept there as they are computed (with the settings they came from, so other
+    settings never read them), so that a long computation can stop and go on later;
+    ``compute=False`` then reads what is there and lists what is missing.
     """
     unknown = [s for s in setups if s not in REGRESSOR_SETUPS]
     if unknown:
         raise ValueError(f"unknown model setup {unknown[0]!r}; accepted: {list(REGRESSOR_SETUPS)}")
-    errors, timings = [], []
+    errors, timings, missing = [], [], []
     jobs = [(t, s, seed) for t in tasks for s in sources for seed in seeds]
     for task, source, seed in tqdm(jobs, desc="model accuracy", unit="dataset"):
-        trajs = collect(task, source, steps, seed, (source_params or {}).get(source))
-        fit_set, test_set = trajs[0::2], [tr for tr in trajs[1::2] if tr.length >= horizon]
-        if not fit_set or not test_set:
-            continue
-        scale = np.concatenate([tr.obs for tr in fit_set]).std(axis=0)
-        for name in setups:
-            cfg = ModelConfig(**REGRESSOR_SETUPS[name])
-            t0 = time.perf_counter()
-            model = fit_model(fit_set, cfg, seed=seed)
-            fit_s = time.perf_counter() - t0
-            err = open_loop_error(model, test_set, horizon, scale=scale, max_starts=max_starts,
-                                  rng=np.random.default_rng(seed))  # fmt: skip
-            tr = test_set[0]
-            plans = np.repeat(tr.actions[None, :horizon], 100, axis=0)
-            h = history_at(tr, 0, cfg.memory)
-            t0 = time.perf_counter()
-            model.rollout(h, plans)
-            pred_us = 1e6 * (time.perf_counter() - t0) / (100 * horizon)
-            err.insert(0, "seed", seed)
-            err.insert(0, "setup", name)
-            err.insert(0, "source", source)
-            err.insert(0, "task", resolve(task))
-            errors.append(err)
-            timings.append({"task": resolve(task), "source": source, "setup": name, "seed": seed,
-                            "rows": model.n, "fit_s": fit_s, "predict_us_per_step": pred_us,
-                            "supported_horizon": supported_horizon(err)})  # fmt: skip
+        params = (source_params or {}).get(source)
+        if not parts_dir:
+            e, t = _accuracy_dataset(task, source, seed, setups, steps, horizon, max_starts, params)
+        else:
+            from fml.analysis.tables import load_frame, save_frame
+
+            name = f"{resolve(task).replace('/', '-')}__{source}__s{seed}"
+            facts = {"task": resolve(task), "source": source, "seed": seed, "setups": list(setups),
+                     "steps": steps, "horizon": horizon, "max_starts": max_starts,
+                     "source_params": dict(params or {})}  # fmt: skip
+            e, t = (load_frame(f"{name}.{k}", parts_dir, facts) for k in ("errors", "timings"))
+            if e is None or t is None:
+                if not compute:
+                    missing.append(name)
+                    continue
+                e, t = _accuracy_dataset(task, source, seed, setups, steps, horizon, max_starts,
+                                         params)  # fmt: skip
+                save_frame(t, f"{name}.timings", parts_dir, "", facts)
+                save_frame(e, f"{name}.errors", parts_dir, "", facts)
+        errors.append(e)
+        timings.append(t)
+    if missing:
+        print(f"{len(missing)} of {len(jobs)} datasets not computed yet (compute=True computes "
+              f"them, into {parts_dir}): {', '.join(missing)}")  # fmt: skip
+    if not errors:
+        return pd.DataFrame(columns=_ERROR_COLUMNS), pd.DataFrame(columns=_TIMING_COLUMNS)
+    return pd.concat(errors, ignore_index=True), pd.concat(timings, ignore_index=True)
+
+
+_TIMING_COLUMNS = ["task", "source", "setup", "seed", "rows", "fit_s", "predict_us_per_step",
+                   "supported_horizon"]  # fmt: skip
+_ERROR_COLUMNS = ["task", "source", "setup", "seed", "depth", "target", "error", "normalised"]
+
+
+def _accuracy_dataset(
+    task: str, source: str, seed: int, setups: Sequence[str], steps: int, horizon: int,
+    max_starts: int, params: Mapping[str, Any] | None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
+    """:func:`model_accuracy` of one dataset: its errors and timings (empty where the run has
+    no test episode of ``horizon`` steps)."""
+    trajs = collect(task, source, steps, seed, params)
+    fit_set, test_set = trajs[0::2], [tr for tr in trajs[1::2] if tr.length >= horizon]
+    if not fit_set or not test_set:
+        return pd.DataFrame(columns=_ERROR_COLUMNS), pd.DataFrame(columns=_TIMING_COLUMNS)
+    scale = np.concatenate([tr.obs for tr in fit_set]).std(axis=0)
+    errors, timings = [], []
+    for name in setups:
+        cfg = ModelConfig(**REGRESSOR_SETUPS[name])
+        t0 = time.perf_counter()
+        model = fit_model(fit_set, cfg, seed=seed)
+        fit_s = time.perf_counter() - t0
+        err = open_loop_error(model, test_set, horizon, scale=scale, max_starts=max_starts,
+                              rng=np.random.default_rng(seed))  # fmt: skip
+        tr = test_set[0]
+        plans = np.repeat(tr.actions[None, :horizon], 100, axis=0)
+        h = history_at(tr, 0, cfg.memory)
+        t0 = time.perf_counter()
+        model.rollout(h, plans)
+        pred_us = 1e6 * (time.perf_counter() - t0) / (100 * horizon)
+        err.insert(0, "seed", seed)
+        err.insert(0, "setup", name)
+        err.insert(0, "source", source)
+        err.insert(0, "task", resolve(task))
+        errors.append(err)
+        timings.append({"task": resolve(task), "source": source, "setup": name, "seed": seed,
+                        "rows": model.n, "fit_s": fit_s, "predict_us_per_step": pred_us,
+                        "supported_horizon": supported_horizon(err)})  # fmt: skip
     return pd.concat(errors, ignore_index=True), pd.DataFrame(timings)
 
 
@@ -344,11 +391,9 @@ def _stored_planner_comparison(
             raise ConfigError(f"{cfg.source}: no run of dfm with {want} on {resolve(t)}, seed {s},"
                               f" {learned_steps} steps (the parameters ask for it)")  # fmt: skip
         run_ids[t, p, b, s] = found.run_id
-    print(sweep(sweep_file).summary() if compute else estimate_sweep(sweep_file))
-    store = ResultsStore(cfg.store)
     sim_dir = cfg.store / "simulator"
     rows, missing = [], []
-    for t, p, b, s in jobs:
+    for t, p, b, s in jobs:  # the simulator first: minutes where the learned runs take hours
         if supports(t):
             key = f"{resolve(t).replace('/', '-')}__{p}__b{b}__h{horizon}__e{episodes}__s{s}.json"
             path = sim_dir / key
@@ -361,6 +406,9 @@ def _stored_planner_comparison(
                 rows.append(row)
             else:
                 missing.append(f"simulator {key}")
+    print(sweep(sweep_file).summary() if compute else estimate_sweep(sweep_file))
+    store = ResultsStore(cfg.store)
+    for t, p, b, s in jobs:
         path = store.file(run_ids[t, p, b, s])
         meta = store.read_meta(path) if path.exists() else {}
         if meta.get("status") == "ok":
