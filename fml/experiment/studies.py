@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -365,17 +366,44 @@ def _learned_row(task: str, planner: str, budget: int, seed: int, episodes: pd.D
             "ms_per_decision": ms}  # fmt: skip
 
 
+def simulator_parts(
+    jobs: Sequence[tuple[str, str, int, int]], episodes: int, horizon: int, folder: Path,
+    compute: bool = True,
+) -> tuple[list[dict[str, Any]], list[str]]:  # fmt: skip
+    """The true-simulator rows of the planner comparison's ``jobs`` (task, planner, budget,
+    seed), each kept in ``folder`` as one JSON file: read where kept, else computed and kept
+    (``compute``) or listed as missing. Returns ``(rows, missing)``; tasks whose simulator
+    cannot be set to a state have no row."""
+    import json
+
+    from fml.models.simulator import supports
+
+    rows, missing = [], []
+    for t, p, b, s in jobs:
+        if not supports(t):
+            continue
+        key = f"{resolve(t).replace('/', '-')}__{p}__b{b}__h{horizon}__e{episodes}__s{s}.json"
+        path = folder / key
+        if path.exists():
+            rows.append(json.loads(path.read_text()))
+        elif compute:
+            row = _simulator_row(t, p, b, s, episodes, horizon)
+            folder.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(row, indent=1) + "\n")
+            rows.append(row)
+        else:
+            missing.append(f"simulator {key}")
+    return rows, missing
+
+
 def _stored_planner_comparison(
     jobs: Sequence[tuple[str, str, int, int]], episodes: int, learned_steps: int, horizon: int,
     sweep_file: str, compute: bool,
 ) -> pd.DataFrame:  # fmt: skip
     """:func:`planner_comparison` from a sweep file's store (its docstring)."""
-    import json
-
     from fml.experiment.config import load_sweep
     from fml.experiment.store import ResultsStore
     from fml.experiment.sweep import estimate_sweep, sweep
-    from fml.models.simulator import supports
 
     cfg = load_sweep(sweep_file)
     by_setting = {}
@@ -391,21 +419,8 @@ def _stored_planner_comparison(
             raise ConfigError(f"{cfg.source}: no run of dfm with {want} on {resolve(t)}, seed {s},"
                               f" {learned_steps} steps (the parameters ask for it)")  # fmt: skip
         run_ids[t, p, b, s] = found.run_id
-    sim_dir = cfg.store / "simulator"
-    rows, missing = [], []
-    for t, p, b, s in jobs:  # the simulator first: minutes where the learned runs take hours
-        if supports(t):
-            key = f"{resolve(t).replace('/', '-')}__{p}__b{b}__h{horizon}__e{episodes}__s{s}.json"
-            path = sim_dir / key
-            if path.exists():
-                rows.append(json.loads(path.read_text()))
-            elif compute:
-                row = _simulator_row(t, p, b, s, episodes, horizon)
-                sim_dir.mkdir(parents=True, exist_ok=True)
-                path.write_text(json.dumps(row, indent=1) + "\n")
-                rows.append(row)
-            else:
-                missing.append(f"simulator {key}")
+    # the simulator first: minutes where the learned runs take hours
+    rows, missing = simulator_parts(jobs, episodes, horizon, cfg.store / "simulator", compute)
     print(sweep(sweep_file).summary() if compute else estimate_sweep(sweep_file))
     store = ResultsStore(cfg.store)
     for t, p, b, s in jobs:
