@@ -389,7 +389,9 @@ def simulator_parts(
         elif compute:
             row = _simulator_row(t, p, b, s, episodes, horizon)
             folder.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(row, indent=1) + "\n")
+            tmp = path.with_suffix(".tmp")  # whole or absent, should the process stop here
+            tmp.write_text(json.dumps(row, indent=1) + "\n")
+            tmp.replace(path)
             rows.append(row)
         else:
             missing.append(f"simulator {key}")
