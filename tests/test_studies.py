@@ -157,3 +157,28 @@ def test_model_accuracy_keeps_each_dataset_and_reads_it_back(tmp_path, monkeypat
     assert again.equals(kept) and again_t[["setup", "rows"]].equals(kept_t[["setup", "rows"]])
     other, _ = studies.model_accuracy(**{**facts, "horizon": 8}, parts_dir=parts, compute=False)
     assert other.empty  # other settings: nothing read
+
+
+@pytest.mark.slow
+def test_a_stored_horizon_sweep_is_the_computed_one(tmp_path, monkeypatch):
+    import yaml
+
+    from fml.settings import ConfigError
+
+    spec = {"tasks": ["CartPole-v1"], "seeds": [0], "steps": 150, "store": str(tmp_path / "st"),
+            "agents": {"dfm": [{"fit_threads": 1, "horizon": h} for h in (3, 5)]}}  # fmt: skip
+    path = tmp_path / "horizons.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    args = dict(task="CartPole-v1", horizons=[3, 5], steps=150, seeds=[0], sweep_file=str(path))
+    assert studies.horizon_sweep(**args, compute=False).empty
+    direct = studies.horizon_sweep("CartPole-v1", [3, 5], 150, [0])
+    stored = studies.horizon_sweep(**args)
+    assert direct.equals(stored) and len(stored) == 2
+
+    def no_compute(*a, **k):
+        raise AssertionError("computed")
+
+    monkeypatch.setattr(studies, "run", no_compute)
+    assert studies.horizon_sweep(**args, compute=False).equals(stored)
+    with pytest.raises(ConfigError, match="no run of dfm"):
+        studies.horizon_sweep(**{**args, "horizons": [3, 7]}, compute=False)

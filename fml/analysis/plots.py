@@ -179,6 +179,8 @@ def planner_bars(results: pd.DataFrame):
 
 def horizon_plot(sweep: pd.DataFrame):
     """Return of the DFM agent against RHEA's horizon."""
+    if sweep.empty:
+        return nothing_yet("no horizon runs stored yet (the missing ones are listed above)")
     fig, ax = plt.subplots(figsize=(6, 3.8))
     sns.pointplot(data=sweep, x="horizon", y="last10_mean", errorbar=("pi", 100), ax=ax)
     ax.set_ylabel("mean return, last 10 episodes")

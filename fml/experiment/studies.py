@@ -440,26 +440,62 @@ def _stored_planner_comparison(
 
 def param_sweep(
     task: str, key: str, values: Sequence[Any], steps: int, seeds: Sequence[int],
-    params: Mapping[str, Any] | None = None,
+    params: Mapping[str, Any] | None = None, sweep_file: str = "", compute: bool = True,
 ) -> pd.DataFrame:  # fmt: skip
     """The faithful DFM agent with one parameter ``key`` (e.g. ``horizon``, ``mutation_rate``)
     set to each of ``values``, the rest faithful or ``params``. Columns: task, ``key``, seed,
-    last10_mean (the mean return of the run's last 10 finished episodes)."""
-    rows = []
-    for v in tqdm(list(values), desc=key, unit="value"):
-        for seed in seeds:
+    last10_mean (the mean return of the run's last 10 finished episodes).
+
+    ``sweep_file``: the runs are that sweep's, read from its store (it must hold every value and
+    seed at ``steps``); ``compute=False`` then reads what is stored and lists what is missing
+    with its estimated cost."""
+    jobs = [(v, seed) for v in values for seed in seeds]
+    if not sweep_file:
+        rows = []
+        for v, seed in tqdm(jobs, desc=key, unit="run"):
             res = run(prepare("dfm", task, steps, seed, {**(params or {}), key: v}))
-            ep = res.episodes[~res.episodes["cut"]]
-            rows.append({"task": resolve(task), key: v, "seed": seed,
-                         "last10_mean": ep["return"].tail(10).mean()})  # fmt: skip
-    return pd.DataFrame(rows)
+            rows.append(_param_row(task, key, v, seed, res.episodes))
+        return pd.DataFrame(rows)
+    from fml.experiment.config import load_sweep
+    from fml.experiment.store import ResultsStore
+    from fml.experiment.sweep import estimate_sweep, sweep
+
+    cfg = load_sweep(sweep_file)
+    ids = {}
+    for v, seed in jobs:
+        want = {**(params or {}), key: v}
+        found = [r for r in cfg.runs if r.agent == "dfm" and r.task == resolve(task)
+                 and r.seed == seed and r.steps == steps
+                 and {k: r.params.get(k) for k in want} == want
+                 and set(r.params) - set(want) <= {"fit_threads"}]  # fmt: skip
+        if not found:
+            raise ConfigError(f"{cfg.source}: no run of dfm with {want} on {resolve(task)}, "
+                              f"seed {seed}, {steps} steps (the parameters ask for it)")  # fmt: skip
+        ids[v, seed] = found[0].run_id
+    print(sweep(sweep_file).summary() if compute else estimate_sweep(sweep_file))
+    store = ResultsStore(cfg.store)
+    rows = []
+    for (v, seed), rid in ids.items():
+        path = store.file(rid)
+        if path.exists() and store.read_meta(path).get("status") == "ok":
+            rows.append(_param_row(task, key, v, seed, store.load([rid])))
+    return pd.DataFrame(rows, columns=["task", key, "seed", "last10_mean"])
+
+
+def _param_row(task: str, key: str, value: Any, seed: int, episodes: pd.DataFrame) -> dict:
+    ep = episodes[~episodes["cut"]]
+    return {"task": resolve(task), key: value, "seed": seed,
+            "last10_mean": ep["return"].tail(10).mean()}  # fmt: skip
 
 
 def horizon_sweep(
-    task: str, horizons: Sequence[int], steps: int, seeds: Sequence[int]
-) -> pd.DataFrame:
-    """The faithful DFM agent with RHEA at several horizons (population kept at 100)."""
-    return param_sweep(task, "horizon", [int(h) for h in horizons], steps, seeds)
+    task: str, horizons: Sequence[int], steps: int, seeds: Sequence[int], sweep_file: str = "",
+    compute: bool = True,
+) -> pd.DataFrame:  # fmt: skip
+    """The faithful DFM agent with RHEA at several horizons (population kept at 100); a
+    ``sweep_file`` keeps the runs (:func:`param_sweep`)."""
+    return param_sweep(task, "horizon", [int(h) for h in horizons], steps, seeds,
+                       sweep_file=sweep_file, compute=compute)  # fmt: skip
 
 
 # -- 04 beyond the paper ----------------------------------------------------------------------------
