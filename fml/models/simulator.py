@@ -217,6 +217,11 @@ def _batchable(task: str, env) -> bool:
     return task == "Pendulum-v1"
 
 
+BATCH_MIN = 6
+"""Fewest plans stepped batched: below it numpy's per-call overhead loses to gymnasium's own
+step (measured: MCTS's one-plan rollouts of ~15 steps took 1.6 ms batched against 0.3 plan by
+plan on CartPole; the two cross at 4-5 plans on CartPole, the Pendulum and the Acrobot)."""
+
 BATCHED = {"CartPole-v1": _cartpole_batch, "Pendulum-v1": _pendulum_batch,
            "Acrobot-v1": _acrobot_batch, ACROBOT_HEIGHT_ID: _acrobot_batch}  # fmt: skip
 """Tasks stepped for all plans at once (module docstring)."""
@@ -259,7 +264,7 @@ class SimulatorModel:
         actions = np.asarray(actions, dtype=np.float64)
         pop, H, _ = actions.shape
         hist = history.repeat(pop)
-        if self._batch is not None:
+        if self._batch is not None and pop >= BATCH_MIN:
             return self._batch(self._env, np.asarray(hist.obs[:, -1], dtype=np.float64), actions)
         states = np.empty((pop, H, self.obs_dim))
         rewards = np.zeros((pop, H))
