@@ -408,19 +408,8 @@ def _stored_planner_comparison(
     from fml.experiment.sweep import estimate_sweep, sweep
 
     cfg = load_sweep(sweep_file)
-    by_setting = {}
-    for req in cfg.runs:
-        pc = req.config.get("planner_config", {})
-        if req.agent == "dfm" and req.steps == learned_steps:
-            by_setting[req.task, req.config["planner"], pc.get("budget"), req.seed] = req
-    run_ids = {}
-    for t, p, b, s in jobs:
-        found = by_setting.get((resolve(t), p, b, s))
-        want = _planner_params(p, b, horizon)
-        if found is None or any(found.params.get(k) != v for k, v in want.items()):
-            raise ConfigError(f"{cfg.source}: no run of dfm with {want} on {resolve(t)}, seed {s},"
-                              f" {learned_steps} steps (the parameters ask for it)")  # fmt: skip
-        run_ids[t, p, b, s] = found.run_id
+    run_ids = {(t, p, b, s): _run_in(cfg, t, _planner_params(p, b, horizon), s, learned_steps)
+               for t, p, b, s in jobs}  # fmt: skip
     # the simulator first: minutes where the learned runs take hours
     rows, missing = simulator_parts(jobs, episodes, horizon, cfg.store / "simulator", compute)
     print(sweep(sweep_file).summary() if compute else estimate_sweep(sweep_file))
@@ -463,15 +452,7 @@ def param_sweep(
     cfg = load_sweep(sweep_file)
     ids = {}
     for v, seed in jobs:
-        want = {**(params or {}), key: v}
-        found = [r for r in cfg.runs if r.agent == "dfm" and r.task == resolve(task)
-                 and r.seed == seed and r.steps == steps
-                 and {k: r.params.get(k) for k in want} == want
-                 and set(r.params) - set(want) <= {"fit_threads"}]  # fmt: skip
-        if not found:
-            raise ConfigError(f"{cfg.source}: no run of dfm with {want} on {resolve(task)}, "
-                              f"seed {seed}, {steps} steps (the parameters ask for it)")  # fmt: skip
-        ids[v, seed] = found[0].run_id
+        ids[v, seed] = _run_in(cfg, task, {**(params or {}), key: v}, seed, steps)
     print(sweep(sweep_file).summary() if compute else estimate_sweep(sweep_file))
     store = ResultsStore(cfg.store)
     rows = []
@@ -480,6 +461,20 @@ def param_sweep(
         if path.exists() and store.read_meta(path).get("status") == "ok":
             rows.append(_param_row(task, key, v, seed, store.load([rid])))
     return pd.DataFrame(rows, columns=["task", key, "seed", "last10_mean"])
+
+
+def _run_in(cfg: Any, task: str, params: Mapping[str, Any], seed: int, steps: int) -> str:
+    """The id of the run of the faithful DFM agent with ``params`` that sweep ``cfg`` holds
+    (matched by run identity, so that ``{"horizon": 40}`` finds the faithful run, whatever
+    implementation settings the file adds); a clear error naming the file if it has none."""
+    from fml.experiment.config import load_sweep
+
+    want = load_sweep({"tasks": [task], "agents": {"dfm": [dict(params)]}, "seeds": [seed],
+                       "steps": steps}).runs[0].run_id  # fmt: skip
+    if want not in {r.run_id for r in cfg.runs}:
+        raise ConfigError(f"{cfg.source}: no run of dfm with {dict(params)} on {resolve(task)}, "
+                          f"seed {seed}, {steps} steps (the parameters ask for it)")  # fmt: skip
+    return want
 
 
 def _param_row(task: str, key: str, value: Any, seed: int, episodes: pd.DataFrame) -> dict:

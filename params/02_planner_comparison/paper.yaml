@@ -16,4 +16,4 @@ reuse: true  # tables saved from these parameters are read, not recomputed
 # fills them in)
 sweep_file: params/sweeps/paper-planners.yaml
 compute: false
-horizon_sweep_file: params/sweeps/paper-horizons.yaml
+rhea_sweep_file: params/sweeps/paper-rhea.yaml
