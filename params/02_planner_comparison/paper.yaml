@@ -17,3 +17,4 @@ reuse: true  # tables saved from these parameters are read, not recomputed
 sweep_file: params/sweeps/paper-planners.yaml
 compute: false
 rhea_sweep_file: params/sweeps/paper-rhea.yaml
+longer_sweep_file: params/sweeps/paper-longer.yaml
