@@ -224,8 +224,9 @@ def model_accuracy(
                                          params)  # fmt: skip
                 save_frame(t, f"{name}.timings", parts_dir, "", facts)
                 save_frame(e, f"{name}.errors", parts_dir, "", facts)
-        errors.append(e)
-        timings.append(t)
+        if not e.empty:  # a dataset without a long enough test episode adds nothing
+            errors.append(e)
+            timings.append(t)
     if missing:
         print(f"{len(missing)} of {len(jobs)} datasets not computed yet (compute=True computes "
               f"them, into {parts_dir}): {', '.join(missing)}")  # fmt: skip
