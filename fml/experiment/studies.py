@@ -351,7 +351,8 @@ def _planner_params(planner: str, budget: int, horizon: int) -> dict[str, Any]:
 
 def _simulator_row(task: str, planner: str, budget: int, seed: int, episodes: int,
                    horizon: int) -> dict[str, Any]:  # fmt: skip
-    extra = {} if planner == "mcts" else {"horizon": horizon}
+    setting = _planner_params(planner, budget, horizon)
+    extra = {k: v for k, v in setting.items() if k not in ("planner", "budget")}
     r = evaluate_planner(task, planner, budget, episodes, seed, extra)
     return {"task": resolve(task), "world": "simulator", "planner": planner, "budget": budget,
             "seed": seed, "mean_return": r["mean_return"],
