@@ -170,6 +170,7 @@ def test_paper_scale_benchmark_regenerates_from_a_stored_fixture_without_computi
     import hashlib
 
     import pandas as pd
+    import yaml
 
     fixture = PROJECT_ROOT / "tests" / "fixtures"
     store = fixture / "store"
@@ -179,11 +180,21 @@ def test_paper_scale_benchmark_regenerates_from_a_stored_fixture_without_computi
 
     before = digest()
     figs = tmp_path / "figures"
+    # as the paper's own parameters: a second file (seeds 5-9) of which nothing is stored yet
+    more = tmp_path / "paper-fixture-more.yaml"
+    spec = yaml.safe_load((fixture / "paper-fixture.yaml").read_text())
+    more.write_text(yaml.safe_dump({**spec, "name": "paper-fixture-more", "seeds": [5],
+                                    "store": str(store)}))  # fmt: skip
     run_notebook("03_benchmark", "paper", out_dir=tmp_path, overrides={
-        "sweep_files": [str(fixture / "paper-fixture.yaml")], "figures_dir": str(figs)})  # fmt: skip
+        "sweep_files": [str(fixture / "paper-fixture.yaml"), str(more)],
+        "figures_dir": str(figs)})  # fmt: skip
     assert digest() == before  # nothing computed, nothing written to the store
     table = pd.read_csv(figs / "table2.csv")
     assert set(table["agent"]) == {"random", "dfm"} and (table["runs"] == 2).all()
+    # the comparison with the original's runs is computed (a sweep with nothing stored once
+    # turned every column into objects, and Welch's test failed on them)
+    dfm = table.set_index("agent").loc["dfm"]
+    assert dfm["orig_runs"] > 2 and 0 <= dfm["welch_p"] <= 1
     assert (figs / "03_learning_curves.png").exists()
     stamp = json.loads((figs / "table2.json").read_text())["stamp"]
     # Table II says which commits made its runs

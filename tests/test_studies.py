@@ -182,3 +182,33 @@ def test_a_stored_horizon_sweep_is_the_computed_one(tmp_path, monkeypatch):
     assert studies.horizon_sweep(**args, compute=False).equals(stored)
     with pytest.raises(ConfigError, match="no run of dfm"):
         studies.horizon_sweep(**{**args, "horizons": [3, 7]}, compute=False)
+
+
+def test_an_agent_keeps_its_colour_in_every_panel():
+    """Panels that hold different agents (a partly stored sweep) colour each agent alike, and
+    the one legend names every agent; the same for the planner bars' settings."""
+    from matplotlib.colors import to_hex
+
+    from fml.analysis import plots
+
+    rows = [{"task": task, "agent": agent, "steps": s, "mean": 1.0, "ci_low": 0.0, "ci_high": 2.0}
+            for task, agents in [("A", ["cem", "dqn"]), ("B", ["dfm", "dqn"])]
+            for agent in agents for s in (10, 20)]  # fmt: skip
+    fig = plots.sample_efficiency_plot(pd.DataFrame(rows))
+    colour = [{ln.get_label(): to_hex(ln.get_color()) for ln in ax.lines} for ax in fig.axes[:2]]
+    assert colour[0]["dqn"] == colour[1]["dqn"]
+    assert len({colour[0]["cem"], colour[0]["dqn"], colour[1]["dfm"]}) == 3
+    assert [t.get_text() for t in fig.axes[1].get_legend().get_texts()] == ["cem", "dqn", "dfm"]
+
+    bars = pd.DataFrame(
+        [{"task": "A", "world": "true", "planner": "rhea", "budget": 1000, "seed": 0,
+          "mean_return": 1.0, "ms_per_decision": 1.0},
+         {"task": "B", "world": "learned", "planner": "rhea", "budget": 1000, "seed": 0,
+          "mean_return": 2.0, "ms_per_decision": 1.0},
+         {"task": "B", "world": "true", "planner": "rhea", "budget": 1000, "seed": 0,
+          "mean_return": 3.0, "ms_per_decision": 1.0}])  # fmt: skip
+    fig = plots.planner_bars(bars)
+    # the bars of "true model, budget 1000": alone in panel A, second of two in panel B
+    a = [to_hex(p.get_facecolor()) for p in fig.axes[0].patches if p.get_height() > 0]
+    b = {p.get_height(): to_hex(p.get_facecolor()) for p in fig.axes[1].patches}
+    assert a == [b[3.0]] and b[2.0] != b[3.0]

@@ -6,6 +6,7 @@ from __future__ import annotations
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -159,20 +160,24 @@ def planner_bars(results: pd.DataFrame):
     if not tasks:
         return nothing_yet("no planner results stored yet (the missing ones are listed above)")
     fig, axes = plt.subplots(2, len(tasks), figsize=(6 * len(tasks), 6.5), squeeze=False)
+    results = results.sort_values(["world", "budget"], ascending=[False, True]).assign(
+        setting=lambda d: d["world"] + " model, budget " + d["budget"].astype(str))
+    # every panel the same colour per setting and order of planners, whatever it has stored
+    order = list(dict.fromkeys(results["planner"]))
+    hues = agent_palette(results["setting"])
+    style = {"hue": "setting", "hue_order": list(hues), "palette": hues, "order": order}
     for j, task in enumerate(tasks):
-        d = results[results["task"] == task].copy()
-        d["setting"] = d["world"] + " model, budget " + d["budget"].astype(str)
-        d = d.sort_values(["world", "budget"], ascending=[False, True])
-        sns.barplot(data=d, x="planner", y="mean_return", hue="setting", ax=axes[0, j])
-        sns.barplot(data=d, x="planner", y="ms_per_decision", hue="setting", ax=axes[1, j])
+        d = results[results["task"] == task]
+        sns.barplot(data=d, x="planner", y="mean_return", ax=axes[0, j], **style)
+        sns.barplot(data=d, x="planner", y="ms_per_decision", ax=axes[1, j], **style)
         axes[0, j].set_title(task)
         axes[0, j].set_ylabel("mean return")
         axes[1, j].set_ylabel("ms per decision")
         axes[1, j].set_yscale("log")
         for ax in axes[:, j]:
             ax.get_legend().remove()
-    handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="upper center", ncol=len(labels), bbox_to_anchor=(0.5, 1.04))
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in hues.values()]
+    fig.legend(handles, list(hues), loc="upper center", ncol=len(hues), bbox_to_anchor=(0.5, 1.04))
     fig.tight_layout()
     return fig
 
@@ -200,10 +205,11 @@ def horizon_value_plot(table: pd.DataFrame):
         for value, g in sub.groupby("value"):
             g = g.sort_values("horizon")
             label = "with a learned value" if value else "predicted rewards only"
-            (line,) = ax.plot(g["horizon"], g["mean"], marker="o", ms=4, label=label,
-                              ls="-" if value else "--")  # fmt: skip
-            ax.fill_between(g["horizon"], g["ci_low"], g["ci_high"], color=line.get_color(),
-                            alpha=0.15, lw=0)  # fmt: skip
+            colour = "tab:orange" if value else "tab:blue"  # the same in every panel
+            ax.plot(g["horizon"], g["mean"], marker="o", ms=4, label=label, color=colour,
+                    ls="-" if value else "--")  # fmt: skip
+            ax.fill_between(g["horizon"], g["ci_low"], g["ci_high"], color=colour, alpha=0.15,
+                            lw=0)  # fmt: skip
         ax.set_xscale("log")
         hs = sorted(set(sub["horizon"]))
         ax.set_xticks(hs, [str(h) for h in hs])
@@ -211,10 +217,20 @@ def horizon_value_plot(table: pd.DataFrame):
         ax.set_title(f"{task}, after {int(steps):,} steps", fontsize=9)
         ax.set_xlabel("planning horizon (steps)")
     axes[0][0].set_ylabel("mean evaluation return")
-    if len(table):
-        axes[0][-1].legend(fontsize=7, frameon=False)
+    if len(table):  # both lines in the legend, whichever panels they are in
+        found = {lab: h for ax in axes[0] for h, lab in zip(*ax.get_legend_handles_labels(),
+                                                             strict=True)}  # fmt: skip
+        axes[0][-1].legend(list(found.values()), list(found), fontsize=7, frameon=False)
     fig.tight_layout()
     return fig
+
+
+def agent_palette(names: Sequence[str]) -> dict[str, Any]:
+    """One colour per name, in the order given, the same in every panel of a figure (tab10, tab20
+    beyond ten names)."""
+    names = list(dict.fromkeys(names))
+    colours = sns.color_palette("tab10" if len(names) <= 10 else "tab20", max(len(names), 1))
+    return dict(zip(names, colours, strict=False))
 
 
 def benchmark_curves(episodes: pd.DataFrame, reference: pd.DataFrame | None = None,
@@ -225,8 +241,7 @@ def benchmark_curves(episodes: pd.DataFrame, reference: pd.DataFrame | None = No
     cols = min(3, n)
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(5.5 * cols, 3.8 * rows), squeeze=False)
-    palette = dict(zip(sorted(set(episodes["agent"]) | set(reference["agent"] if reference is not None else [])),
-                       sns.color_palette("tab10"), strict=False))  # fmt: skip
+    palette = agent_palette(sorted(set(episodes["agent"]) | set(reference["agent"] if reference is not None else [])))  # fmt: skip
     for ax, task in zip(axes.flat, tasks, strict=False):
         ours = smoothed_curve(
             episodes[episodes["task"] == task], by=("agent",), span=span, n_boot=n_boot
@@ -259,21 +274,25 @@ def sample_efficiency_plot(table: pd.DataFrame,
     agent, CI bands (from :func:`fml.analysis.tables.sample_efficiency` or
     :func:`~fml.analysis.tables.evaluation_table`)."""
     tasks = list(dict.fromkeys(table["task"]))
+    palette = agent_palette(table["agent"])  # an agent keeps its colour in every panel
+    handles: dict[str, Any] = {}
     fig, axes = plt.subplots(1, max(len(tasks), 1), figsize=(3.6 * max(len(tasks), 1), 3.4),
                              squeeze=False)  # fmt: skip
     for ax, task in zip(axes[0], tasks, strict=False):
         sub = table[table["task"] == task]
-        for agent, g in sub.groupby("agent"):
+        for agent, g in sub.groupby("agent", sort=False):
             g = g.sort_values("steps")
-            (line,) = ax.plot(g["steps"], g["mean"], marker="o", ms=3, label=agent)
-            ax.fill_between(g["steps"], g["ci_low"], g["ci_high"], color=line.get_color(),
+            (handles[agent],) = ax.plot(g["steps"], g["mean"], marker="o", ms=3, label=agent,
+                                        color=palette[agent])  # fmt: skip
+            ax.fill_between(g["steps"], g["ci_low"], g["ci_high"], color=palette[agent],
                             alpha=0.15, lw=0)  # fmt: skip
         if log:
             ax.set_xscale("log")
         ax.set_title(task, fontsize=9)
         ax.set_xlabel("training steps")
     axes[0][0].set_ylabel(ylabel)
-    if len(table):
-        axes[0][-1].legend(fontsize=7, frameon=False)
+    if handles:  # one legend of every agent, whichever panels it is in
+        labels = [a for a in palette if a in handles]
+        axes[0][-1].legend([handles[a] for a in labels], labels, fontsize=7, frameon=False)
     fig.tight_layout()
     return fig

@@ -34,7 +34,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from fml.experiment.train import EPISODE_COLUMNS
+from fml.experiment.train import empty_episodes
 
 META_KEY = b"fml"
 TMP_PREFIX = ".tmp-"
@@ -281,7 +281,7 @@ class ResultsStore:
             df["git_commit"] = short_commit(meta.get("git_commit"))
             tables.append(df)
         if not tables:
-            return pd.DataFrame(columns=EPISODE_COLUMNS + ["config_hash", "run_id", "git_commit"])
+            return empty_episodes(["config_hash", "run_id", "git_commit"])
         return pd.concat(tables, ignore_index=True)
 
     def load_evaluations(self, run_ids: list[str] | None = None) -> pd.DataFrame:

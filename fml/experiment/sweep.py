@@ -37,7 +37,7 @@ from fml.experiment.config import RunRequest, SweepConfig, load_sweep
 from fml.experiment.cost import estimate, fraction_left, store_index
 from fml.experiment.provenance import cpu_line, git_commit, lock_hash, package_versions
 from fml.experiment.store import ResultsStore
-from fml.experiment.train import EPISODE_COLUMNS, prepare, run
+from fml.experiment.train import empty_episodes, prepare, run
 from fml.settings import ConfigError
 
 
@@ -87,12 +87,12 @@ def execute(
     except checkpoint.RunInterrupted as exc:
         meta.update(status="interrupted", step=exc.step, checkpoint=str(exc.path),
                     wall_seconds=time.perf_counter() - t0)  # fmt: skip
-        return meta, pd.DataFrame(columns=EPISODE_COLUMNS)
+        return meta, empty_episodes()
     except Exception as exc:  # a failed run is recorded, not fatal
         meta.update(status="failed", error=f"{type(exc).__name__}: {exc}",
                     traceback=traceback.format_exc(), wall_seconds=time.perf_counter() - t0,
                     episodes=0, created=time.strftime("%Y-%m-%dT%H:%M:%S%z"))  # fmt: skip
-        return meta, pd.DataFrame(columns=EPISODE_COLUMNS)
+        return meta, empty_episodes()
     if result.evaluations is not None:
         meta["evaluations"] = result.evaluations.to_dict("records")
     meta.update(status="ok", wall_seconds=result.wall_seconds, timings=result.timings,

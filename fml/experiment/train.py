@@ -13,7 +13,7 @@ import copy
 import numbers
 import time
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -41,6 +41,20 @@ EPISODE_COLUMNS = [
 ]
 """Columns of an episode table. ``step``: training steps at the episode's end; ``cut``: the budget
 ended the episode early (only ever the last one of a run)."""
+
+EPISODE_DTYPES = {"task": "str", "agent": "str", "seed": "int64", "episode": "int64",
+                  "step": "int64", "return": "float64", "length": "int64", "terminated": bool,
+                  "cut": bool}  # fmt: skip
+"""The dtype of each of :data:`EPISODE_COLUMNS` (as the store writes them)."""
+
+
+def empty_episodes(extra: Sequence[str] = ()) -> pd.DataFrame:
+    """An episode table with no rows but typed columns (plus ``extra`` string columns), so that
+    concatenating it with real ones keeps their dtypes (an untyped empty frame turns every
+    column into ``object``, and scipy's tests then fail on the returns)."""
+    columns = {c: pd.Series(dtype=t) for c, t in EPISODE_DTYPES.items()}
+    columns.update({c: pd.Series(dtype="str") for c in extra})
+    return pd.DataFrame(columns)
 
 
 @dataclass(frozen=True)
