@@ -198,7 +198,7 @@ def test_an_agent_keeps_its_colour_in_every_panel():
     colour = [{ln.get_label(): to_hex(ln.get_color()) for ln in ax.lines} for ax in fig.axes[:2]]
     assert colour[0]["dqn"] == colour[1]["dqn"]
     assert len({colour[0]["cem"], colour[0]["dqn"], colour[1]["dfm"]}) == 3
-    assert [t.get_text() for t in fig.axes[1].get_legend().get_texts()] == ["cem", "dqn", "dfm"]
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["cem", "dqn", "dfm"]
 
     bars = pd.DataFrame(
         [{"task": "A", "world": "true", "planner": "rhea", "budget": 1000, "seed": 0,

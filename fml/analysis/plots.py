@@ -161,7 +161,8 @@ def planner_bars(results: pd.DataFrame):
         return nothing_yet("no planner results stored yet (the missing ones are listed above)")
     fig, axes = plt.subplots(2, len(tasks), figsize=(6 * len(tasks), 6.5), squeeze=False)
     results = results.sort_values(["world", "budget"], ascending=[False, True]).assign(
-        setting=lambda d: d["world"] + " model, budget " + d["budget"].astype(str))
+        setting=lambda d: d["world"] + " model, budget " + d["budget"].astype(str)
+    )
     # every panel the same colour per setting and order of planners, whatever it has stored
     order = list(dict.fromkeys(results["planner"]))
     hues = agent_palette(results["setting"])
@@ -291,8 +292,9 @@ def sample_efficiency_plot(table: pd.DataFrame,
         ax.set_title(task, fontsize=9)
         ax.set_xlabel("training steps")
     axes[0][0].set_ylabel(ylabel)
-    if handles:  # one legend of every agent, whichever panels it is in
-        labels = [a for a in palette if a in handles]
-        axes[0][-1].legend([handles[a] for a in labels], labels, fontsize=7, frameon=False)
     fig.tight_layout()
+    if handles:  # one legend of every agent, whichever panels it is in, above the panels
+        labels = [a for a in palette if a in handles]
+        fig.legend([handles[a] for a in labels], labels, loc="lower center", ncol=len(labels),
+                   bbox_to_anchor=(0.5, 1.0), fontsize=8, frameon=False)  # fmt: skip
     return fig
