@@ -99,6 +99,38 @@ def test_ablation_variants_may_name_another_agent(tmp_path):
     assert "2 runs" in summary
 
 
+def test_ablation_runs_over_two_budgets_take_the_longer_run(tmp_path):
+    """Two sweep files of one store that run the same variants at 300 and 600 steps: the
+    600-step runs serve both (the 300-step evaluations are in them, identical), each variant and
+    seed counted once; files of two stores are refused."""
+    import pytest
+
+    from fml.experiment.studies import ablation_runs
+    from fml.settings import ConfigError
+
+    def sweep_file(name, steps, at, store="st"):
+        f = tmp_path / f"{name}.yaml"
+        f.write_text("tasks: [CartPole-v1]\nagents: {dfm: [{horizon: 5, population: 10}]}\n"
+                     f"seeds: [0, 1]\nsteps: {steps}\nstore: {tmp_path / store}\n"
+                     f"evaluate: {{at: {at}, episodes: 1}}\n")  # fmt: skip
+        return str(f)
+
+    short, long = sweep_file("short", 300, [300]), sweep_file("long", 600, [300, 600])
+    variants = {"small": {"horizon": 5, "population": 10}}
+    ablation_runs(variants, [], [], 0, [], sweep_file=short, compute=True, n_jobs=1)
+    _, ev_short, _, _ = ablation_runs(variants, [], [], 0, [], sweep_file=short, compute=False)
+    episodes, ev, costs, summary = ablation_runs(variants, [], [], 0, [],
+                                                 sweep_file=[short, long], compute=True, n_jobs=1)  # fmt: skip
+    assert len(costs) == 2 and ev["run_id"].nunique() == 2  # one run a seed: the 600-step one
+    assert sorted(set(ev["step"])) == [300, 600] and episodes["step"].max() > 300
+    assert "2 shorter stored runs served by longer runs" in summary and "are identical" in summary
+    at300 = ev[ev["step"] == 300].sort_values(["seed", "episode"])["return"].to_numpy()
+    assert (at300 == ev_short.sort_values(["seed", "episode"])["return"].to_numpy()).all()
+    with pytest.raises(ConfigError, match="different stores"):
+        ablation_runs(variants, [], [], 0, [], compute=False,
+                      sweep_file=[short, sweep_file("other", 600, [600], store="st2")])  # fmt: skip
+
+
 def test_goal_table_pairs_seeds_and_measures_the_shortfall():
     import numpy as np
     import pandas as pd

@@ -529,10 +529,16 @@ def _variant_agent(label: str, params: Mapping[str, Any]) -> tuple[str, dict[str
     return agent, rest
 
 
+def _sweep_files(sweep_file: str | Sequence[str]) -> list[str]:
+    """One sweep file or several (empty: none)."""
+    files = [sweep_file] if isinstance(sweep_file, str) else list(sweep_file)
+    return [f for f in files if f]
+
+
 def ablation_runs(
     variants: Mapping[str, Mapping[str, Any]], tasks: Sequence[str], seeds: Sequence[int],
     steps: int, evaluate_at: Sequence[int], evaluate_episodes: int = 10,
-    store: str = "results/beyond", sweep_file: str = "", compute: bool = True,
+    store: str = "results/beyond", sweep_file: str | Sequence[str] = "", compute: bool = True,
     n_jobs: int | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, str]:  # fmt: skip
     """The DFM agent's variants (label -> parameters; an ``"agent"`` key among them names
@@ -542,10 +548,15 @@ def ablation_runs(
     compare variants as they compare agents).
 
     ``sweep_file`` (a sweep of ``dfm`` variants with ``evaluate``, e.g.
-    ``params/sweeps/beyond-tuning.yaml``) replaces the other settings; its variants are labelled
-    by matching their parameters to ``variants``. ``costs``: one row per run (task, agent, seed,
-    ms per decision, fit seconds, wall seconds, mean horizon used). ``compute=False`` reads the
-    stored runs only and lists the missing ones with their estimated cost."""
+    ``params/sweeps/beyond-tuning.yaml``, or a list of such files on one store) replaces the
+    other settings; its variants are labelled by matching their parameters to ``variants``.
+    Where several files run the same variant, task and seed at different budgets, the longest
+    *stored* run serves: a DFM run's episodes and evaluations do not depend on its budget, so a
+    20k-step run holds the 10k-step one (the summary says how many shorter runs were so served,
+    and whether their evaluations at the steps both have agree). ``costs``: one row per run
+    (task, agent, seed, ms per decision, fit seconds, wall seconds, mean horizon used).
+    ``compute=False`` reads the stored runs only and lists the missing ones with their
+    estimated cost."""
     from fml.experiment.config import load_sweep
     from fml.experiment.store import ResultsStore
     from fml.experiment.sweep import estimate_sweep, sweep
@@ -554,35 +565,48 @@ def ablation_runs(
     by_agent: dict[str, list[dict[str, Any]]] = {}
     for agent, params in split.values():
         by_agent.setdefault(agent, []).append(params)
-    spec: Any = sweep_file or {
+    specs: list[Any] = _sweep_files(sweep_file) or [{
         "tasks": list(tasks), "agents": by_agent, "seeds": list(seeds), "steps": int(steps),
         "store": store,
         "evaluate": {"at": list(evaluate_at), "episodes": int(evaluate_episodes)},
-    }  # fmt: skip
-    cfg = load_sweep(spec)
+    }]  # fmt: skip
+    cfgs = [load_sweep(spec) for spec in specs]
+    if len({str(c.store) for c in cfgs}) > 1:
+        raise ConfigError(f"sweep files {[str(c.source) for c in cfgs]} keep their runs in "
+                          "different stores: give files of one store")  # fmt: skip
     labels: dict[str, str] = {}
-    for req in cfg.runs:
-        match = [k for k, (a, v) in split.items() if a == req.agent and v == req.params]
-        if not match:
-            raise ConfigError(f"{cfg.source}: a run of {req.agent} with parameters {req.params} "
-                              f"is none of the variants {list(variants)}")  # fmt: skip
-        labels[req.run_id] = match[0]
+    cells: dict[tuple[str, str, int], list[tuple[int, str]]] = {}
+    for cfg in cfgs:
+        for req in cfg.runs:
+            match = [k for k, (a, v) in split.items() if a == req.agent and v == req.params]
+            if not match:
+                raise ConfigError(f"{cfg.source}: a run of {req.agent} with parameters "
+                                  f"{req.params} is none of the variants {list(variants)}")  # fmt: skip
+            labels[req.run_id] = match[0]
+            cells.setdefault((req.task, match[0], req.seed), []).append((req.steps, req.run_id))
     if compute:
-        summary = sweep(spec, n_jobs=n_jobs).summary()
+        summary = "\n".join(sweep(spec, n_jobs=n_jobs).summary() for spec in specs)
     else:
-        summary = estimate_sweep(spec, n_jobs=n_jobs)
-    st = ResultsStore(cfg.store)
-    ids = list(labels)
+        summary = "\n".join(estimate_sweep(spec, n_jobs=n_jobs) for spec in specs)
+    st = ResultsStore(cfgs[0].store)
+
+    def stored(rid: str) -> bool:
+        path = st.file(rid)
+        return path.exists() and st.read_meta(path).get("status") == "ok"
+
+    ids, served = [], []
+    for runs in cells.values():
+        have = sorted(r for r in runs if stored(r[1]))
+        if have:
+            ids.append(have[-1][1])
+            served += [(rid, have[-1][1]) for _, rid in have[:-1]]
+    if served:
+        summary += "\n" + _served_note(st, served)
     episodes = st.load(ids)
     evaluations = st.load_evaluations(ids)
     rows = []
     for rid in ids:
-        path = st.file(rid)
-        if not path.exists():
-            continue
-        meta = st.read_meta(path)
-        if meta.get("status") != "ok":
-            continue
+        meta = st.read_meta(st.file(rid))
         t = meta.get("timings", {})
         rows.append({"task": meta["task"], "agent": labels[rid], "seed": meta["seed"],
                      "ms_per_decision": 1000 * t.get("plan", 0.0) / max(t.get("decisions", 1), 1),
@@ -596,17 +620,34 @@ def ablation_runs(
     return episodes, evaluations, costs, summary
 
 
-def _run_seeds(sweep_file: str, seeds: Sequence[int]) -> set[int]:
-    """The seeds a sweep file runs, or ``seeds`` where there is no file."""
+def _served_note(st: Any, served: Sequence[tuple[str, str]]) -> str:
+    """A line on shorter stored runs served by longer ones (``(short, long)`` run ids): how many,
+    and whether the evaluations they share (same step, same episode) are equal."""
+    short = st.load_evaluations([s for s, _ in served])
+    long = st.load_evaluations([g for _, g in served])
+    pair = dict(served)
+    short["run_id"] = short["run_id"].map(pair)
+    key = ["run_id", "step", "episode"]
+    both = short.merge(long, on=key, suffixes=("_short", "_long"))
+    same = bool((both["return_short"] == both["return_long"]).all())
+    return (f"{len(served)} shorter stored runs served by longer runs of the same variant, task "
+            f"and seed; their {len(both)} shared evaluation episodes are "
+            + ("identical" if same else "NOT identical (the budget changed the run)"))  # fmt: skip
+
+
+def _run_seeds(sweep_file: str | Sequence[str], seeds: Sequence[int]) -> set[int]:
+    """The seeds the sweep file(s) run, or ``seeds`` where there is none."""
     from fml.experiment.config import load_sweep
 
-    return {r.seed for r in load_sweep(sweep_file).runs} if sweep_file else set(seeds)
+    files = _sweep_files(sweep_file)
+    return {r.seed for f in files for r in load_sweep(f).runs} if files else set(seeds)
 
 
 def preset_runs(
     variants: Mapping[str, Mapping[str, Any]], tasks: Sequence[str], seeds: Sequence[int],
     steps: int, evaluate_at: Sequence[int], evaluate_episodes: int = 10,
-    tuned_on: Sequence[int] = (), tuning_sweep_file: str = "", store: str = "results/beyond",
+    tuned_on: Sequence[int] = (), tuning_sweep_file: str | Sequence[str] = "",
+    store: str = "results/beyond",
     sweep_file: str = "", compute: bool = True, n_jobs: int | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, str]:  # fmt: skip
     """:func:`ablation_runs` of a preset and its baseline on *report* seeds, which must not be

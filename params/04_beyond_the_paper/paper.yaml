@@ -1,7 +1,9 @@
-# the tuning sweep (params/sweeps/beyond-tuning.yaml: 5 tasks x 7 variants x seeds 100-102 x
-# 10,000 steps, evaluated at 5k and 10k): read from its store, nothing computed; runs it lacks
-# are listed with their estimated cost (run them: python -m fml sweep params/sweeps/beyond-tuning.yaml)
-sweep_file: params/sweeps/beyond-tuning.yaml
+# the tuning sweeps, read from their store, nothing computed (runs they lack are listed with their
+# estimated cost; run them with python -m fml sweep FILE): params/sweeps/beyond-tuning.yaml
+# (CartPole and the Pendulum x 7 variants x seeds 100-102 x 10,000 steps, evaluated at 5k and
+# 10k) and params/sweeps/beyond-tuning-20k.yaml (all five tasks at 20,000 steps, evaluated at 5k,
+# 10k and 20k); where both have a run of a variant, task and seed, the longer one serves
+sweep_file: [params/sweeps/beyond-tuning.yaml, params/sweeps/beyond-tuning-20k.yaml]
 compute: false
 variants:
   faithful: {fit_threads: 1}

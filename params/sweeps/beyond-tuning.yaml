@@ -2,16 +2,17 @@
 # seeds (100-102), to choose the dfm_plus preset's settings; the preset is then reported on
 # seeds 0-4 (another file), never on the seeds it was tuned on.
 #   python -m fml sweep params/sweeps/beyond-tuning.yaml --estimate
-#   python -m fml sweep params/sweeps/beyond-tuning.yaml --tasks CartPole-v1,Pendulum-v1  (a slice)
+# This file is the 10,000-step slice of CartPole and the Pendulum, complete since 2026-12-17;
+# the ablation's other three tasks, and the 20k point of all five, are beyond-tuning-20k.yaml
+# (the same variants and seeds at 20,000 steps, evaluated at 5k, 10k and 20k: a DFM run does not
+# depend on its budget, so one 20k run gives both points, and the 9-tree tasks are not run twice).
 # Each entry under dfm is one variant (a run identity of its own); ensembles are 5 extra trees
 # (the rollout cost is linear in members: docs/beyond-the-paper.md, "What the ensembles cost").
-# --estimate prices every variant as the faithful agent (its cost law knows task, agent and
-# steps, not settings). Measured at 2-3k steps (one core, beside a sweep): 10-member ensembles
-# 7-9x the faithful run's wall time (4-5x in an earlier measurement on another machine), 5
-# members ~4x, the value variant ~2x: expect ~6-9 core-hours for this file, not the 2.9 it prints.
+# Measured at 2-3k steps (one core, beside a sweep): 10-member ensembles 7-9x the faithful run's
+# wall time, 5 members ~4x, the value variant ~2x.
 # pessimism and optimism are in units of the reward's spread over the data (since 2026-12-17).
 name: beyond-tuning
-tasks: [CartPole-v1, fml/AcrobotHeight-v1, LunarLander-v3, Pendulum-v1, Swimmer-v5]
+tasks: [CartPole-v1, Pendulum-v1]
 agents:
   dfm:
     - {fit_threads: 1}                                                       # faithful
