@@ -295,6 +295,7 @@ def sample_efficiency_plot(table: pd.DataFrame,
     fig.tight_layout()
     if handles:  # one legend of every agent, whichever panels it is in, above the panels
         labels = [a for a in palette if a in handles]
-        fig.legend([handles[a] for a in labels], labels, loc="lower center", ncol=len(labels),
+        ncol = min(len(labels), max(2, round(fig.get_figwidth() / 1.4)))  # rows, not overflow
+        fig.legend([handles[a] for a in labels], labels, loc="lower center", ncol=ncol,
                    bbox_to_anchor=(0.5, 1.0), fontsize=8, frameon=False)  # fmt: skip
     return fig
