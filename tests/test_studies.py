@@ -157,6 +157,11 @@ def test_model_accuracy_keeps_each_dataset_and_reads_it_back(tmp_path, monkeypat
     assert again.equals(kept) and again_t[["setup", "rows"]].equals(kept_t[["setup", "rows"]])
     other, _ = studies.model_accuracy(**{**facts, "horizon": 8}, parts_dir=parts, compute=False)
     assert other.empty  # other settings: nothing read
+    # ... and, computed, kept beside the first ones, not over them
+    monkeypatch.undo()
+    studies.model_accuracy(**{**facts, "sources": ["random"], "horizon": 8}, parts_dir=parts)
+    monkeypatch.setattr(studies, "collect", no_compute)
+    assert studies.model_accuracy(**facts, parts_dir=parts, compute=False)[0].equals(kept)
 
 
 @pytest.mark.slow

@@ -23,7 +23,7 @@ from fml.experiment.train import RunResult, prepare, run
 from fml.models import ModelConfig
 from fml.models.evaluation import fit_model, history_at, open_loop_error
 from fml.planners import PLANNERS
-from fml.settings import ConfigError
+from fml.settings import ConfigError, digest
 from fml.types import Trajectory
 
 # -- tables computed inside notebooks, saved (and reused) beside their figures ----------------------
@@ -211,10 +211,12 @@ def model_accuracy(
         else:
             from fml.analysis.tables import load_frame, save_frame
 
-            name = f"{resolve(task).replace('/', '-')}__{source}__s{seed}"
             facts = {"task": resolve(task), "source": source, "seed": seed, "setups": list(setups),
                      "steps": steps, "horizon": horizon, "max_starts": max_starts,
                      "source_params": dict(params or {})}  # fmt: skip
+            # the settings' digest in the name: other settings of the same dataset (notebook
+            # 01's "try this" cells) keep their own tables beside it, never over it
+            name = f"{resolve(task).replace('/', '-')}__{source}__s{seed}__{digest(facts, 8)}"
             e, t = (load_frame(f"{name}.{k}", parts_dir, facts) for k in ("errors", "timings"))
             if e is None or t is None:
                 if not compute:
