@@ -100,3 +100,28 @@ def test_distribution_checks_are_off_only_inside(lean_off):
     assert Distribution._validate_args == before
     with pytest.raises(ValueError):
         Normal(0.0, -1.0, validate_args=True)
+
+
+def test_cem_double_softmax_is_the_original_quirk_and_off_by_default():
+    """``double_softmax`` samples from softmax(softmax(logits)) (the original's network ended in
+    a softmax and keras-rl took another), so no action is ever likelier than e/(e + n - 1); off
+    (the default) it is one softmax, and the run identity is the one stored runs have."""
+    import gymnasium as gym
+    import numpy as np
+
+    from fml.agents.cem import CEMAgent, CEMAgentConfig
+    from fml.experiment.identity import run_identity
+
+    env = gym.make("CartPole-v1")
+    one = CEMAgent(env, np.random.default_rng(0))
+    two = CEMAgent(env, np.random.default_rng(0), CEMAgentConfig(double_softmax=True))
+    z = np.array([100.0, -100.0])
+    assert np.allclose(one.probabilities(z), [1.0, 0.0])
+    assert np.allclose(two.probabilities(z), [np.e / (np.e + 1), 1 / (np.e + 1)])
+    z = np.array([0.3, -1.2])
+    soft = np.exp(z) / np.exp(z).sum()
+    assert np.allclose(two.probabilities(z), np.exp(soft) / np.exp(soft).sum())
+    default = run_identity("CartPole-v1", "cem", CEMAgentConfig(), 100_000)
+    assert "double_softmax" not in default["config"]
+    quirk = run_identity("CartPole-v1", "cem", CEMAgentConfig(double_softmax=True), 100_000)
+    assert quirk["config"]["double_softmax"] is True

@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from fml.agents.base import StepAgent
+from fml.settings import added
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,11 @@ class CEMAgentConfig:
     """Extra std added at each update, decaying as exp(-step * noise_decay)."""
     noise_decay: float = 0.0
     """Decay constant of the extra noise."""
+    double_softmax: bool = added(False)
+    """The original's quirk, for measuring it: sample from the softmax of the policy's softmax
+    (the original's network ended in a softmax and keras-rl's CEMAgent took another of its output),
+    which keeps every action's probability between 1/(e + n-1) and e/(e + n-1) for n actions:
+    on CartPole never below 0.27. Off: sample from one softmax of the logits."""
 
     def __post_init__(self) -> None:
         if not 0 < self.elite_fraction <= 1:
@@ -92,10 +98,18 @@ class CEMAgent(StepAgent):
                 x = np.maximum(x, 0.0)
         return x
 
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        z = self._logits(obs)
+    def probabilities(self, z: np.ndarray) -> np.ndarray:
+        """The sampling distribution over actions for logits ``z`` ``(n_actions,)``: their softmax
+        (and its softmax again with ``double_softmax``)."""
         p = np.exp(z - z.max())
         p /= p.sum()
+        if self.config.double_softmax:
+            p = np.exp(p - p.max())
+            p /= p.sum()
+        return p
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        p = self.probabilities(self._logits(obs))
         return np.array([int(self.rng.choice(self.spec.n, p=p))], dtype=np.float64)
 
     def observe(self, obs, action, reward, next_obs, terminated, truncated) -> None:
@@ -125,6 +139,4 @@ class CEMAgent(StepAgent):
         z = self._logits(obs, self._unflatten(theta))
         if deterministic:
             return np.array([int(np.argmax(z))], dtype=np.float64)
-        p = np.exp(z - z.max())
-        p /= p.sum()
-        return np.array([int(rng.choice(self.spec.n, p=p))], dtype=np.float64)
+        return np.array([int(rng.choice(self.spec.n, p=self.probabilities(z)))], dtype=np.float64)
