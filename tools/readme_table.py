@@ -1,7 +1,8 @@
-"""Write the README's interim Table II from ``figures/table2.csv`` (made by
-``make reproduce SCALE=paper``): one compact row per cell, between the README's
-``<!-- table2 -->`` and ``<!-- /table2 -->`` markers. Run it after regenerating the paper-scale
-figures, so that the README shows what the committed runs give:
+"""Write the README's Table II and sample-efficiency table from ``figures/table2.csv`` and
+``figures/sample_efficiency.csv`` (made by ``make reproduce SCALE=paper``): compact rows between
+the README's ``<!-- table2 -->`` / ``<!-- /table2 -->`` and ``<!-- efficiency -->`` /
+``<!-- /efficiency -->`` markers. Run it after regenerating the paper-scale figures, so that the
+README shows what the committed runs give:
 
     .venv/bin/python tools/readme_table.py
 """
@@ -48,15 +49,34 @@ def table(path: Path = ROOT / "figures" / "table2.csv") -> str:
     return "\n".join(lines)
 
 
+def efficiency(path: Path = ROOT / "figures" / "sample_efficiency.csv") -> str:
+    """The sample-efficiency table: each cell's mean return (Table II's metric) after each number
+    of training steps, one column per checkpoint."""
+    t = pd.read_csv(path)
+    t["order"] = t["task"].map(lambda x: ORDER.index(x) if x in ORDER else len(ORDER))
+    steps = sorted(set(t["steps"]))
+    wide = t.pivot_table(index=["order", "task", "agent"], columns="steps", values="mean")
+    runs = t.groupby(["task", "agent"])["runs"].max()
+    head = " | ".join(f"{s // 1000}k" for s in steps)
+    lines = [f"| task | agent | runs | {head} |", "|---|---|---|" + "---|" * len(steps)]
+    for (_, task, agent), row in wide.sort_index().iterrows():
+        cells = " | ".join(_num(row.get(s, float("nan"))) for s in steps)
+        lines.append(f"| {task} | {agent} | {runs[(task, agent)]} | {cells} |")
+    return "\n".join(lines)
+
+
+def _fill(text: str, name: str, body: str) -> str:
+    pattern = re.compile(rf"(<!-- {name} -->\n)(?:.*?\n)?(<!-- /{name} -->)", re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"README.md has no <!-- {name} --> ... <!-- /{name} --> block")
+    return pattern.sub(lambda m: m.group(1) + body + "\n" + m.group(2), text)
+
+
 def main() -> int:
     readme = ROOT / "README.md"
-    text = readme.read_text()
-    pattern = re.compile(r"(<!-- table2 -->\n)(?:.*?\n)?(<!-- /table2 -->)", re.S)
-    if not pattern.search(text):
-        print("README.md has no <!-- table2 --> ... <!-- /table2 --> block", file=sys.stderr)
-        return 1
-    readme.write_text(pattern.sub(lambda m: m.group(1) + table() + "\n" + m.group(2), text))
-    print("README.md: Table II rewritten from figures/table2.csv")
+    text = _fill(readme.read_text(), "table2", table())
+    readme.write_text(_fill(text, "efficiency", efficiency()))
+    print("README.md: Table II and the sample-efficiency table rewritten from figures/")
     return 0
 
 
