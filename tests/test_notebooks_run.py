@@ -209,8 +209,8 @@ def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
     p = load_params("04_beyond_the_paper", "paper")
     _, _, _, summary = ablation_runs(p["variants"], [], [], 0, [], sweep_file=p["sweep_file"],
                                      compute=False)  # fmt: skip
-    # 10k: 2 tasks x 7 variants x 3 seeds; 20k: 5 tasks x 7 variants x 3 seeds
-    assert "42 runs" in summary and "105 runs" in summary and "core-hours" in summary
+    # 10k: 2 tasks x 7 variants x 3 seeds; 20k: 5 tasks x (7 variants + the preset) x 3 seeds
+    assert "42 runs" in summary and "120 runs" in summary and "core-hours" in summary
     from fml.experiment.studies import preset_runs
 
     _, _, _, summary = preset_runs(p["preset_variants"], [], [], 0, [],

@@ -13,6 +13,7 @@ variants:
   + value: {fit_threads: 1, value: fitted, value_interval: 500}
   + exploration: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, optimism: 1.0}
   + pessimism + exploration: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, pessimism: 1.0, optimism: 1.0}
+  preset (dfm_plus): {agent: dfm_plus, fit_threads: 1}  # in the 20k sweep only
 n_jobs: 2
 # the goal runs (params/sweeps/beyond-goals.yaml: dfm_plus and the faithful agent on report
 # seeds 0-4, 10,000 steps, evaluated at 5k and 10k), read from the same store
