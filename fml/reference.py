@@ -27,6 +27,13 @@ AGENT_NAMES = {
 NAF_REWARD_SCALE = 100.0
 """The original trained NAF on rewards / 100 and stored those returns; we store real returns."""
 
+ORIGINAL_TIME_LIMITS = {"CartPole-v1": 500, "Acrobot-v1": 500, "LunarLander-v2": 1000,
+                        "Pendulum-v0": 200, "Swimmer-v2": 1000}  # fmt: skip
+"""Episode limits of the original's environments (old gym's registrations; its Acrobot is the
+modified 500-step one). The original DFM recorded the episode running at step 100,000 as its
+last row; one of this length ended on its own there (every Acrobot, Pendulum and Swimmer run:
+100,000 is a multiple of their fixed episode lengths), a shorter one was cut by the budget."""
+
 
 @cache
 def _table2() -> pd.DataFrame:
@@ -50,9 +57,11 @@ def _original() -> pd.DataFrame:
     df["agent"] = df["agent"].map(AGENT_NAMES)
     df["task"] = df["env"].map(PAPER_TASKS)
     df["seed"] = df["run"]
-    # The original DFM runs kept the partial episode cut at step 100,000 as their last row.
+    # The original DFM runs kept the episode running at step 100,000 as their last row: cut by
+    # the budget unless it had reached its time limit there (ORIGINAL_TIME_LIMITS)
     last = df.groupby(["env", "agent", "run"])["step"].transform("max") == df["step"]
-    df["cut"] = last & (df["agent"] == "dfm") & (df["step"] >= 100_000)
+    short = df["length"] < df["env"].map(ORIGINAL_TIME_LIMITS)
+    df["cut"] = last & (df["agent"] == "dfm") & (df["step"] >= 100_000) & short
     df["duplicate"] = df["duplicate_of"].notna()
     return df[
         [

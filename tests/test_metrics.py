@@ -57,10 +57,22 @@ def test_every_table2_cell_is_reproduced_from_the_shipped_episodes():
 def test_reference_data_conventions():
     o = original_episodes()
     assert set(o["agent"]) == {"dfm", "dqn", "sarsa", "cem", "naf"}
-    # DFM: exactly one cut episode per run, the last
+    # DFM: the episode running at step 100,000 is each run's last row, cut by the budget where
+    # it is shorter than the task's time limit (CartPole, LunarLander); on the fixed-length tasks
+    # (Acrobot, Pendulum, Swimmer) it ended on its own there and counts like our runs' last one
     dfm = o[o.agent == "dfm"]
-    assert dfm.groupby(["env", "run"])["cut"].sum().eq(1).all()
+    cuts = dfm.groupby(["env", "run"])["cut"].sum()
+    assert cuts.le(1).all()
+    assert cuts.groupby(level="env").sum().to_dict() == {
+        "Acrobot-v1": 0, "CartPole-v1": 10, "LunarLander-v2": 10, "Pendulum-v0": 0, "Swimmer-v2": 0,
+    }  # fmt: skip
+    last = dfm[dfm["cut"]].groupby(["env", "run"])["step"].max()
+    assert (last >= 100_000).all()
     assert not o[o.agent != "dfm"]["cut"].any()
+    # so without the cut episodes the fixed-length tasks' DFM cells are the paper's own values
+    ours = last_n_mean(o, by=("env", "agent"), run_keys=("env", "agent", "run"))
+    for env, paper in [("Acrobot-v1", -272.53), ("Pendulum-v0", -297.84), ("Swimmer-v2", 30.40)]:
+        assert ours.loc[(env, "dfm")] == pytest.approx(paper, abs=0.011)
     assert len(original_episodes(drop_duplicates=True)) < len(o)
 
 
