@@ -62,6 +62,22 @@ def test_reproduce_checks_its_overrides_before_running_anything(capsys, monkeypa
         nbmod.reproduce("smoke", ["02_planner_comparison", "00_quickstart"], {"compute": True})
 
 
+def test_the_paper_scale_leaves_the_teaching_notebooks_out_unless_named(monkeypatch):
+    """``make reproduce SCALE=paper`` runs the notebooks of the paper's studies only (00 and 05
+    would each train a run); naming a teaching notebook still runs it."""
+    import fml.experiment.notebooks as nbmod
+
+    ran: list[str] = []
+    monkeypatch.setattr(nbmod, "run_notebook", lambda name, *a, **k: ran.append(name))
+    nbmod.reproduce("paper")
+    assert ran == ["01_model_accuracy", "02_planner_comparison", "03_benchmark",
+                   "04_beyond_the_paper"]  # fmt: skip
+    ran.clear()
+    nbmod.reproduce("paper", ["00_quickstart"])
+    nbmod.reproduce("default")
+    assert ran == ["00_quickstart", *nbmod.NOTEBOOKS]
+
+
 def test_unknown_parameter_is_an_error_naming_the_key(tmp_path, monkeypatch):
     import fml.experiment.notebooks as nbmod
 

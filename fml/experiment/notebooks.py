@@ -29,6 +29,10 @@ NOTEBOOKS = (
     "05_build_it_yourself",
 )
 """The study's notebooks, in reading order (one per section of the paper)."""
+TEACHING = ("00_quickstart", "05_build_it_yourself")
+"""Teaching notebooks: one run explained, no study of the paper's. ``reproduce`` at paper scale
+leaves them out unless named (their paper-scale counterpart is 03's Table II and Figure 2), so
+that the paper scale computes no run."""
 SCALES = ("smoke", "default", "paper")
 """smoke: seconds to minutes (tests); default: what ``make reproduce`` runs; paper: full protocol."""
 EXECUTED_DIR = RESULTS_DIR / "notebooks"
@@ -137,7 +141,12 @@ def reproduce(
 ) -> list[tuple[str, float]]:  # fmt: skip
     """Run every notebook (or ``names``) at ``scale``, each rendered as HTML into the scale's
     reports folder (``paths.SCALE_REPORTS``); all parameter files (and ``overrides``, parameters
-    over them that every notebook run must have) are checked first."""
+    over them that every notebook run must have) are checked first. At paper scale the
+    :data:`TEACHING` notebooks are left out unless named."""
+    if not names and scale == "paper":
+        print(f"paper scale: the teaching notebooks ({', '.join(TEACHING)}) are left out; name "
+              "them with --notebooks to run them", flush=True)  # fmt: skip
+        names = [n for n in NOTEBOOKS if n not in TEACHING]
     names = list(names or NOTEBOOKS)
     for n in names:
         load_params(n, scale)
