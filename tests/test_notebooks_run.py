@@ -23,7 +23,7 @@ EXPECTED_FIGURES = {
                           "01_fit_predict_time.png"],
     "02_planner_comparison": ["02_planners.png", "02_rhea_horizon.png"],
     "03_benchmark": ["03_learning_curves.png", "03_learning_curves.pdf", "table2.md", "sample_efficiency.png",
-                     "table2.csv", "table2.tex"],
+                     "table2.csv", "table2.tex", "table2_sensitivity.md", "table2_sensitivity.csv"],
     "04_beyond_the_paper": ["04_evaluation.png", "04_evaluation.csv", "04_training.csv",
                             "04_cost.csv", "04_preset.png", "04_preset.csv", "04_horizon.png",
                             "04_horizon.csv"],
@@ -211,6 +211,10 @@ def test_paper_scale_benchmark_regenerates_from_a_stored_fixture_without_computi
     # turned every column into objects, and Welch's test failed on them)
     dfm = table.set_index("agent").loc["dfm"]
     assert dfm["orig_runs"] > 2 and 0 <= dfm["welch_p"] <= 1
+    # the same comparison on the last 10, 20 and 50 episodes, DFM only (random has no original)
+    windows = pd.read_csv(figs / "table2_sensitivity.csv")
+    assert set(windows["agent"]) == {"dfm"} and sorted(windows["n"]) == [10, 20, 50]
+    assert windows.set_index("n").loc[10, "diff"] == pytest.approx(dfm["diff"])
     assert (figs / "03_learning_curves.png").exists()
     stamp = json.loads((figs / "table2.json").read_text())["stamp"]
     # Table II says which commits made its runs

@@ -63,3 +63,35 @@ def test_sample_efficiency_truncates_each_run_at_the_checkpoint():
     # by step 2,000: episodes 10..19, mean 14.5 and 15.5
     assert t.loc[t["steps"] == 2000, "mean"].item() == pytest.approx(15.0)
     assert (t["runs"] == 2).all() and (t["ci_low"] <= t["mean"]).all()
+
+
+def test_verdict_sensitivity_scores_each_window_with_table_ii_margin():
+    from fml.analysis.tables import verdict_sensitivity
+
+    def runs(scores_early, scores_late, seed0=0):
+        """Runs of 60 episodes: 50 at ``early`` then 10 at ``late`` return."""
+        rows = []
+        for k, (a, b) in enumerate(zip(scores_early, scores_late, strict=True)):
+            for e in range(60):
+                rows.append({"task": "CartPole-v1", "agent": "dfm", "seed": seed0 + k,
+                             "episode": e, "step": 10 * (e + 1),
+                             "return": float(a if e < 50 else b), "length": 10,
+                             "terminated": True, "cut": False})  # fmt: skip
+        return pd.DataFrame(rows)
+
+    # ours: 40 below the original over the last 10 episodes, 8 below it over the last 50
+    ours = runs([320, 330, 340], [260, 270, 280])
+    orig = runs([330, 320, 340, 330], [300, 310, 320, 310], seed0=10)
+    t = verdict_sensitivity(ours, orig, ns=(10, 50), n_boot=500).set_index("n")
+    assert list(t.index) == [10, 50]
+    assert t.loc[10, "diff"] == pytest.approx(-40.0)
+    assert t.loc[10, "verdict"] == "worse"
+    # last 50: 40 episodes at the early score and 10 at the late one
+    assert t.loc[50, "mean"] == pytest.approx((40 * 330 + 10 * 270) / 50)
+    assert t.loc[50, "orig_mean"] == pytest.approx(326.0)
+    # the margin is Table II's at every window (the best cell at n=10: the original's 310; at
+    # n=50 it would be 326)
+    assert t["margin"].tolist() == pytest.approx([MARGIN_FRACTION * (310 - 22.74)] * 2)
+    assert t.loc[50, "verdict"] == "reproduced"  # -8, its CI inside +-28.7
+    with pytest.raises(ValueError, match="ns"):
+        verdict_sensitivity(ours, orig, ns=(0,))

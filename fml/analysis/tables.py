@@ -133,6 +133,44 @@ def reproduction_table(
     return pd.DataFrame(rows, columns=REPRODUCTION_COLUMNS)
 
 
+SENSITIVITY_COLUMNS = [
+    "task", "agent", "n", "runs", "orig_runs", "mean", "orig_mean", "diff", "diff_ci_low",
+    "diff_ci_high", "margin", "verdict",
+]  # fmt: skip
+"""Columns of :func:`verdict_sensitivity`: one row per cell and number of last episodes ``n``."""
+
+
+def verdict_sensitivity(
+    episodes: pd.DataFrame, original: pd.DataFrame, ns: Sequence[int] = (10, 20, 50),
+    seed: int = 0, n_boot: int = 2000,
+) -> pd.DataFrame:  # fmt: skip
+    """How much each verdict of :func:`reproduction_table` rests on the paper's window of 10
+    episodes: the same comparison (ours - original, bootstrap CI over runs, verdict) with each
+    run scored by the mean of its last ``n`` finished episodes, for every ``n`` in ``ns``. The
+    margin is held at Table II's (``n = 10``, the first table's when 10 is not in ``ns``), so
+    that only the window changes. Cells without the original's runs are left out. Columns:
+    :data:`SENSITIVITY_COLUMNS`."""
+    if not ns or any(int(n) < 1 for n in ns):
+        raise ValueError(f"ns must be positive numbers of episodes, got {list(ns)}")
+    tables = {int(n): reproduction_table(episodes, original, n=int(n), seed=seed, n_boot=n_boot)
+              for n in ns}  # fmt: skip
+    ref = tables.get(10, next(iter(tables.values())))
+    margins = ref.set_index(["task", "agent"])["margin"]
+    rows = []
+    for n, t in tables.items():
+        for r in t[t["orig_runs"] > 0].itertuples(index=False):
+            m = float(margins.get((r.task, r.agent), r.margin))
+            rows.append({"task": r.task, "agent": r.agent, "n": n, "runs": r.runs,
+                         "orig_runs": r.orig_runs, "mean": r.last10_mean,
+                         "orig_mean": r.orig_mean, "diff": r.diff,
+                         "diff_ci_low": r.diff_ci_low, "diff_ci_high": r.diff_ci_high,
+                         "margin": m,
+                         "verdict": verdict(r.diff_ci_low, r.diff_ci_high, m, r.runs,
+                                            r.orig_runs)})  # fmt: skip
+    out = pd.DataFrame(rows, columns=SENSITIVITY_COLUMNS)
+    return out.sort_values(["task", "agent", "n"], kind="stable").reset_index(drop=True)
+
+
 SAMPLE_EFFICIENCY_STEPS = (5_000, 10_000, 20_000, 50_000, 100_000)
 """Training steps at which :func:`sample_efficiency` scores every run."""
 
