@@ -26,7 +26,7 @@ EXPECTED_FIGURES = {
                      "table2.csv", "table2.tex", "table2_sensitivity.md", "table2_sensitivity.csv"],
     "04_beyond_the_paper": ["04_evaluation.png", "04_evaluation.csv", "04_training.csv",
                             "04_cost.csv", "04_preset.png", "04_preset.csv", "04_horizon.png",
-                            "04_horizon.csv"],
+                            "04_horizon.csv", "04_planners.png", "04_planners.csv"],
     "05_build_it_yourself": ["05_learning_curve.png", "05_episodes.csv", "05_comparison.csv"],
 }  # fmt: skip
 
@@ -136,6 +136,11 @@ def _check_values(name, figs, params):
             (h, v, n) for h in params["horizons"] for v in (False, True)
             for n in params["evaluate_at"]}  # fmt: skip
         assert (hz["runs"] == len(params["seeds"])).all() and np.isfinite(hz["mean"]).all()
+        pl = pd.read_csv(figs / "04_planners.csv")  # every planner on every model (box task)
+        assert set(zip(pl["task"], pl["planner"], pl["model"], pl["steps"], strict=True)) == {
+            (t, p, m, n) for t in params["planner_tasks"] for p in params["planners"]
+            for m in params["planner_models"] for n in params["evaluate_at"]}  # fmt: skip
+        assert (pl["runs"] == len(params["seeds"])).all() and (pl["ms_per_decision"] > 0).all()
     elif name == "05_build_it_yourself":  # from scratch = fml, bit for bit
         both = pd.read_csv(figs / "05_comparison.csv")
         assert both["identical"].all() and len(both) >= 3
@@ -237,3 +242,10 @@ def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
                                    tuning_sweep_file=p["sweep_file"],
                                    sweep_file=p["preset_sweep_file"], compute=False)  # fmt: skip
     assert "20 runs" in summary  # 2 tasks x (dfm_plus, faithful) x report seeds 0-4
+    from fml.experiment.studies import planner_variants
+
+    variants = planner_variants(p["planners"], p["planner_models"], base=p["planner_base"])
+    _, _, _, summary = ablation_runs(variants, [], [], 0, [], sweep_file=p["planner_sweep_file"],
+                                     compute=False)  # fmt: skip
+    # CartPole: RHEA and iCEM, the Pendulum: and MPPI; on 2 models; tuning seeds 100-102
+    assert "30 runs" in summary

@@ -5,7 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from fml.planners import PLANNERS, discounted_scores
+from fml.planners import PLANNERS, discounted_scores, model_steps_per_decision
 from fml.types import ActionSpec, History, Rollout
 
 BOX = ActionSpec(discrete=False, act_dim=2, low=np.array([-1.0, -2.0]), high=np.array([1.0, 2.0]))
@@ -46,6 +46,23 @@ class Counting:
             r[b] = self.bad_reward
             r[b, H // 2] = np.nan
         return Rollout(np.zeros((pop, H, 1)), r, np.zeros((pop, H), bool))
+
+
+@pytest.mark.parametrize("name, space", CASES)
+def test_model_steps_per_decision_is_what_the_planner_walks(name, space):
+    """The count from a config alone (what equal-budget comparisons check before any run) is the
+    number of model steps each decision really walks, with a budget and with explicit plans and
+    rounds (RHEA's generations, iCEM's and MPPI's iterations)."""
+    spec = BOX if space == "box" else DISC
+    settings = [{"budget": 1000, "horizon": 7}, {"horizon": 6, "population": 9, "generations": 3,
+                "iterations": 3}, {"horizon": 4, "population": 5}]  # fmt: skip
+    for params in settings:
+        planner, cfg = make(name, spec, **params)
+        model = Counting()
+        rng = np.random.default_rng(3)
+        plans = [planner.plan(model, HIST, rng) for _ in range(2)]
+        assert model.steps == 2 * model_steps_per_decision(cfg), params
+        assert all(p.model_steps == model_steps_per_decision(cfg) for p in plans)
 
 
 @pytest.mark.parametrize("name, space", CASES)

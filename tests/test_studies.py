@@ -84,6 +84,55 @@ def test_horizon_variants_and_their_table_read_back_horizon_and_value():
     assert len(fig.axes) == 1 and len(fig.axes[0].lines) == 2
 
 
+def test_planner_variants_check_budgets_and_their_table_reads_planner_and_model_back():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from fml.analysis import plots, tables
+    from fml.settings import ConfigError
+
+    planners = {"RHEA": {}, "iCEM": {"planner": "cem", "iterations": 2, "population": 50},
+                "MPPI": {"planner": "mppi", "budget": 4000}}  # fmt: skip
+    assert studies.planner_budgets(planners) == {"RHEA": 4000, "iCEM": 4000, "MPPI": 4000}
+    models = {"one tree": {}, "2 extra trees": {"regressor": "extra_trees",
+                                                "regressor_params": {"n_estimators": 2}}}  # fmt: skip
+    v = studies.planner_variants(planners, models, base={"fit_threads": 1})
+    assert list(v) == ["RHEA on one tree", "RHEA on 2 extra trees", "iCEM on one tree",
+                       "iCEM on 2 extra trees", "MPPI on one tree", "MPPI on 2 extra trees"]  # fmt: skip
+    assert v["iCEM on 2 extra trees"] == {"fit_threads": 1, "planner": "cem", "iterations": 2,
+                                          "population": 50, **models["2 extra trees"]}  # fmt: skip
+    with pytest.raises(ConfigError, match=r"iCEM: 8,000"):  # unequal budgets, each one named
+        studies.planner_variants({**planners, "iCEM": {"planner": "cem", "iterations": 4,
+                                                        "population": 50}}, models)  # fmt: skip
+    with pytest.raises(ConfigError, match="contains"):
+        studies.planner_variants(planners, {"trees on a line": {}})
+    with pytest.raises(ConfigError, match="population"):  # a misspelled key: the agent's error
+        studies.planner_budgets({"RHEA": {"populaton": 10}})
+    # two seeds x two evaluation episodes per variant, plus a label that is not a planner variant
+    rows = []
+    for i, label in enumerate([*v, "faithful"]):
+        for seed in (0, 1):
+            for ep in (0, 1):
+                rows.append({"task": "T", "agent": label, "step": 100, "seed": seed,
+                             "episode": ep, "return": 10.0 * i + seed})  # fmt: skip
+    costs = pd.DataFrame({"task": "T", "agent": list(v), "seed": 0,
+                          "ms_per_decision": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]})  # fmt: skip
+    table = tables.planner_table(pd.DataFrame(rows), costs)
+    assert list(table.columns) == tables.PLANNER_COLUMNS
+    got = {(r.planner, r.model): (r.mean, r.ms_per_decision) for r in table.itertuples()}
+    assert got[("RHEA", "one tree")] == (0.5, 1.0)
+    assert got[("MPPI", "2 extra trees")] == (50.5, 6.0) and len(got) == 6
+    assert (table["runs"] == 2).all()
+    assert table["ms_per_decision"].notna().all()
+    assert tables.planner_table(pd.DataFrame(rows))["ms_per_decision"].isna().all()
+    ordered = tables.planner_table(pd.DataFrame(rows), labels=list(v))  # the order given
+    assert list(dict.fromkeys(ordered["planner"])) == ["RHEA", "iCEM", "MPPI"]
+    assert list(dict.fromkeys(ordered["model"])) == ["one tree", "2 extra trees"]
+    assert list(dict.fromkeys(table["planner"])) == ["MPPI", "RHEA", "iCEM"]  # else: by label
+    fig = plots.planner_model_plot(table)
+    assert len(fig.axes) == 1 and len(fig.axes[0].get_legend().get_texts()) == 2
+
+
 @pytest.mark.slow
 def test_the_planner_comparison_from_a_sweep_store_is_the_direct_one(tmp_path, monkeypatch, capsys):
     """Paper scale keeps the planner comparison's learned runs in a sweep's store and its

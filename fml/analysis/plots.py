@@ -226,6 +226,40 @@ def horizon_value_plot(table: pd.DataFrame):
     return fig
 
 
+def planner_model_plot(table: pd.DataFrame):
+    """Mean evaluation return of each planner (x) on each model (one colour per model, side by
+    side), with 95% intervals over runs as error bars; one panel per task and evaluation step
+    (from :func:`fml.analysis.tables.planner_table`)."""
+    panels = list(dict.fromkeys(zip(table["task"], table["steps"], strict=True)))
+    if not panels:
+        return nothing_yet("no planner runs stored yet (the missing ones are listed above)")
+    planners = list(dict.fromkeys(table["planner"]))
+    models = list(dict.fromkeys(table["model"]))
+    colours = agent_palette(models)
+    n = len(panels)
+    fig, axes = plt.subplots(1, n, figsize=(3.2 * n + 0.6, 3.4), squeeze=False)
+    width = 0.8 / max(len(models), 1)
+    for ax, (task, steps) in zip(axes[0], panels, strict=False):
+        sub = table[(table["task"] == task) & (table["steps"] == steps)]
+        for j, model in enumerate(models):
+            g = sub[sub["model"] == model].set_index("planner").reindex(planners).dropna(
+                subset=["mean"])  # fmt: skip
+            x = np.array([planners.index(p) for p in g.index]) + (j - (len(models) - 1) / 2) * width
+            err = np.vstack([g["mean"] - g["ci_low"], g["ci_high"] - g["mean"]])
+            ax.errorbar(x, g["mean"], yerr=err, fmt="o", ms=5, capsize=3, color=colours[model],
+                        label=model)  # fmt: skip
+        ax.set_xticks(range(len(planners)), planners)
+        ax.set_xlim(-0.6, len(planners) - 0.4)
+        ax.set_title(f"{task}, after {int(steps):,} steps", fontsize=9)
+        ax.set_xlabel("planner (equal model steps per decision)", fontsize=8)
+    axes[0][0].set_ylabel("mean evaluation return")
+    found = {lab: h for ax in axes[0] for h, lab in zip(*ax.get_legend_handles_labels(),
+                                                         strict=True)}  # fmt: skip
+    axes[0][-1].legend(list(found.values()), list(found), fontsize=7, frameon=False)
+    fig.tight_layout()
+    return fig
+
+
 def agent_palette(names: Sequence[str]) -> dict[str, Any]:
     """One colour per name, in the order given, the same in every panel of a figure (tab10, tab20
     beyond ten names)."""

@@ -240,6 +240,46 @@ def horizon_table(evaluations: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
     )
 
 
+PLANNER_MODEL_SEP = " on "
+"""Between the planner's and the model's label in a label of
+:func:`fml.experiment.studies.planner_variants` (``"iCEM on 5 extra trees"``)."""
+
+PLANNER_COLUMNS = [
+    "task", "planner", "model", "steps", "runs", "mean", "ci_low", "ci_high", "ms_per_decision",
+]  # fmt: skip
+"""Columns of :func:`planner_table`."""
+
+
+def planner_table(
+    evaluations: pd.DataFrame, costs: pd.DataFrame | None = None, seed: int = 0,
+    labels: Sequence[str] | None = None,
+) -> pd.DataFrame:  # fmt: skip
+    """:func:`evaluation_table` of the variants of :func:`fml.experiment.studies.planner_variants`,
+    their labels (``"P on M"``) read back into ``planner`` and ``model`` (rows of other labels
+    left out), with each variant's mean ms per decision from ``costs`` (an
+    :func:`fml.experiment.studies.ablation_runs` cost table; NaN without it). Rows are in the
+    order of ``labels`` (the variants' labels, so planners and models keep the order they were
+    given in; rows of other labels are then left out too), else sorted by label."""
+    table = evaluation_table(evaluations, seed)
+    if labels is not None:
+        rank = {label: i for i, label in enumerate(labels)}
+        table = table[table["agent"].isin(rank)]
+        table = table.sort_values(["task", "steps"]).sort_values(
+            "agent", key=lambda a: a.map(rank), kind="stable"
+        )
+    parts = table["agent"].str.split(PLANNER_MODEL_SEP, n=1, expand=True, regex=False)
+    if parts.shape[1] < 2:
+        return pd.DataFrame(columns=PLANNER_COLUMNS)
+    keep = parts[1].notna()
+    out = table[keep].assign(planner=parts[0][keep], model=parts[1][keep])
+    if costs is not None and len(costs):
+        ms = costs.groupby(["task", "agent"])["ms_per_decision"].mean().rename("ms_per_decision")
+        out = out.join(ms, on=["task", "agent"])
+    else:
+        out = out.assign(ms_per_decision=np.nan)
+    return out[PLANNER_COLUMNS].reset_index(drop=True)
+
+
 GOAL_COLUMNS = [
     "task", "steps", "goal", "runs", "candidate", "mean", "ci_low", "ci_high", "baseline",
     "baseline_mean", "baseline_ci_low", "baseline_ci_high", "diff", "diff_ci_low",

@@ -522,6 +522,46 @@ def horizon_variants(
     return out
 
 
+def planner_budgets(planners: Mapping[str, Mapping[str, Any]]) -> dict[str, int]:
+    """Model steps per decision of each planner setting (label -> DFM parameters such as
+    ``{"planner": "cem", "iterations": 2, "population": 50}``; ``{}`` is the faithful RHEA),
+    resolved as the DFM agent resolves them (:func:`fml.agents.dfm.configure`)."""
+    from fml.agents.dfm import configure
+    from fml.planners import model_steps_per_decision
+
+    return {label: model_steps_per_decision(configure(dict(p)).planner_config)
+            for label, p in planners.items()}  # fmt: skip
+
+
+def planner_variants(
+    planners: Mapping[str, Mapping[str, Any]], models: Mapping[str, Mapping[str, Any]],
+    base: Mapping[str, Any] | None = None,
+) -> dict[str, dict[str, Any]]:  # fmt: skip
+    """Variants for :func:`ablation_runs` that compare planners on several models at an equal
+    budget (piece 6 of docs/beyond-the-paper.md): ``"P on M"`` -> ``{**base, **models[M],
+    **planners[P]}`` for every planner label P and model label M (e.g. ``{"one tree": {},
+    "5 extra trees": {"regressor": "extra_trees", "regressor_params": {"n_estimators": 5}}}``).
+    Every planner must walk the same number of model steps per decision
+    (:func:`planner_budgets`), else a :class:`ConfigError` lists each one's: the comparison is
+    of planners, not of budgets. :func:`fml.analysis.tables.planner_table` reads the labels
+    back. A planner that cannot act on a task (MPPI needs box actions) is skipped there by the
+    sweep's ``skip_incompatible``."""
+    from fml.analysis.tables import PLANNER_MODEL_SEP
+
+    if not planners or not models:
+        raise ConfigError("planner_variants needs at least one planner and one model")
+    for label in [*planners, *models]:
+        if PLANNER_MODEL_SEP in label:
+            raise ConfigError(f"label {label!r} contains {PLANNER_MODEL_SEP.strip()!r}: the "
+                              "table could not read it back")  # fmt: skip
+    budgets = planner_budgets(planners)
+    if len(set(budgets.values())) > 1:
+        raise ConfigError("planners must walk equal model steps per decision, got "
+                          + ", ".join(f"{k}: {v:,}" for k, v in budgets.items()))  # fmt: skip
+    return {f"{p}{PLANNER_MODEL_SEP}{m}": {**(base or {}), **mp, **pp}
+            for p, pp in planners.items() for m, mp in models.items()}  # fmt: skip
+
+
 def _variant_agent(label: str, params: Mapping[str, Any]) -> tuple[str, dict[str, Any]]:
     """A variant's agent (its ``"agent"`` key, default ``dfm``) and its other parameters."""
     rest = dict(params)

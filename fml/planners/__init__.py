@@ -2,10 +2,10 @@
 
 Every planner is registered here, in one place: ``rhea`` (the paper's), ``random_shooting``,
 ``cem`` (iCEM), ``mppi`` (box actions), ``mcts`` (discrete actions). Each counts its model steps
-and accepts a ``budget``. ``PLANNERS.get(name).factory(spec, config)`` builds one.
+(:func:`model_steps_per_decision` says how many from a config) and accepts a ``budget``. ``PLANNERS.get(name).factory(spec, config)`` builds one.
 """
 
-from fml.planners.base import PLANNERS, discounted_scores, evaluate
+from fml.planners.base import PLANNERS, discounted_scores, evaluate, model_steps_per_decision
 from fml.planners.cem import CEM, CEMConfig
 from fml.planners.mcts import MCTS, MCTSConfig
 from fml.planners.mppi import MPPI, MPPIConfig
@@ -29,4 +29,5 @@ PLANNERS.register("mcts", MCTS, MCTSConfig,
 __all__ = [
     "CEM", "MCTS", "MPPI", "PLANNERS", "RHEA", "CEMConfig", "MCTSConfig", "MPPIConfig",
     "RHEAConfig", "RandomShooting", "RandomShootingConfig", "discounted_scores", "evaluate",
+    "model_steps_per_decision",
 ]  # fmt: skip

@@ -6,6 +6,8 @@ that has ``rollout`` (see :mod:`fml.types`).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from fml.registry import Registry
@@ -42,6 +44,18 @@ def clip_plans(spec: ActionSpec, plans: np.ndarray) -> np.ndarray:
     if spec.discrete:
         return plans
     return np.clip(plans, spec.low, spec.high)
+
+
+def model_steps_per_decision(config: Any) -> int:
+    """Model steps one decision walks under a planner's ``config`` (any registered planner's):
+    ``horizon x plans x rounds`` (rounds: RHEA's ``generations``, iCEM's and MPPI's
+    ``iterations``, 1 for random shooting; plans as :func:`population_for` sets them from a
+    ``budget``); MCTS spends exactly its ``budget``."""
+    if not hasattr(config, "horizon"):  # MCTS: a budget of model steps, no horizon
+        return int(config.budget)
+    rounds = int(getattr(config, "generations", getattr(config, "iterations", 1)))
+    pop = population_for(int(config.budget), int(config.horizon), rounds, int(config.population))
+    return int(config.horizon) * pop * rounds
 
 
 def population_for(budget: int, horizon: int, iterations: int, default: int) -> int:

@@ -19,3 +19,14 @@ preset_seeds: [0]
 horizon_task: CartPole-v1
 horizons: [3, 10, 40]
 horizon_value: {value: fitted, value_interval: 250}
+# which planner, on which model: RHEA, iCEM and MPPI at 4,000 model steps per decision on one
+# tree and on 5 extra trees (the Pendulum, the seed above; RHEA's two rows are the faithful and
+# ensemble runs above)
+planner_tasks: [Pendulum-v1]
+planners:
+  RHEA: {}
+  iCEM: {planner: cem, iterations: 2, population: 50}
+  MPPI: {planner: mppi, iterations: 1, population: 100}
+planner_models:
+  one tree: {}
+  5 extra trees: {regressor: extra_trees, regressor_params: {n_estimators: 5}}

@@ -27,3 +27,16 @@ horizon_sweep_file: params/sweeps/beyond-horizon.yaml
 horizons: [3, 5, 10, 20, 40]
 horizon_base: {fit_threads: 1}
 horizon_value: {value: fitted, value_interval: 250}
+# which planner, on which model (params/sweeps/beyond-planners.yaml: RHEA, iCEM and MPPI at 4,000
+# model steps per decision on one tree and on 5 extra trees; CartPole (no MPPI: discrete actions)
+# and the Pendulum, tuning seeds 100-102, 10,000 steps), read from the same store
+planner_sweep_file: params/sweeps/beyond-planners.yaml
+planner_tasks: [CartPole-v1, Pendulum-v1]
+planner_base: {fit_threads: 1}
+planners:
+  RHEA: {}
+  iCEM: {planner: cem, iterations: 2, population: 50}
+  MPPI: {planner: mppi, iterations: 1, population: 100}
+planner_models:
+  one tree: {}
+  5 extra trees: {regressor: extra_trees, regressor_params: {n_estimators: 5}}

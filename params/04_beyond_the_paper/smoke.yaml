@@ -17,3 +17,11 @@ preset_seeds: [0]
 horizons: [2, 5]
 horizon_base: {population: 10}
 horizon_value: {value: fitted, value_interval: 100, value_members: 5}
+planner_tasks: [Pendulum-v1]
+planners:
+  RHEA: {population: 10, horizon: 5}
+  iCEM: {planner: cem, iterations: 2, population: 5, horizon: 5}
+  MPPI: {planner: mppi, iterations: 1, population: 10, horizon: 5}
+planner_models:
+  one tree: {}
+  2 extra trees: {regressor: extra_trees, regressor_params: {n_estimators: 2}}
