@@ -233,7 +233,7 @@ def planner_model_plot(table: pd.DataFrame):
     panels = list(dict.fromkeys(zip(table["task"], table["steps"], strict=True)))
     if not panels:
         return nothing_yet("no planner runs stored yet (the missing ones are listed above)")
-    planners = list(dict.fromkeys(table["planner"]))
+    order = list(dict.fromkeys(table["planner"]))
     models = list(dict.fromkeys(table["model"]))
     colours = agent_palette(models)
     n = len(panels)
@@ -241,6 +241,7 @@ def planner_model_plot(table: pd.DataFrame):
     width = 0.8 / max(len(models), 1)
     for ax, (task, steps) in zip(axes[0], panels, strict=False):
         sub = table[(table["task"] == task) & (table["steps"] == steps)]
+        planners = [p for p in order if p in set(sub["planner"])]  # those this task can use
         for j, model in enumerate(models):
             g = sub[sub["model"] == model].set_index("planner").reindex(planners).dropna(
                 subset=["mean"])  # fmt: skip
