@@ -97,14 +97,14 @@ FAITHFUL_MODEL_STEPS = 100 * 40
 
 
 def _model_steps(planner: str, pc: dict) -> int:
-    """Model steps one decision walks (0 when the planner's config does not say)."""
-    if pc.get("budget"):
-        return int(pc["budget"])
-    horizon, population = pc.get("horizon"), pc.get("population")
-    rounds = pc.get("generations") if planner == "rhea" else pc.get("iterations")
-    if not (horizon and population and rounds):
+    """Model steps one decision walks (:func:`fml.planners.model_steps_per_decision` on the
+    planner's config rebuilt from ``pc``; 0 when ``pc`` is not a whole config of ``planner``)."""
+    from fml.planners import PLANNERS, model_steps_per_decision
+
+    try:
+        return model_steps_per_decision(PLANNERS.get(planner).config_cls(**pc))
+    except (KeyError, TypeError, ValueError):
         return 0
-    return int(horizon) * int(population) * int(rounds)
 
 
 def exponent(agent: str) -> float:

@@ -2,7 +2,8 @@
 
 Every planner is registered here, in one place: ``rhea`` (the paper's), ``random_shooting``,
 ``cem`` (iCEM), ``mppi`` (box actions), ``mcts`` (discrete actions). Each counts its model steps
-(:func:`model_steps_per_decision` says how many from a config) and accepts a ``budget``. ``PLANNERS.get(name).factory(spec, config)`` builds one.
+(:func:`model_steps_per_decision` says how many from a config) and accepts a ``budget``.
+``PLANNERS.get(name).factory(spec, config)`` builds one.
 """
 
 from fml.planners.base import PLANNERS, discounted_scores, evaluate, model_steps_per_decision
