@@ -81,7 +81,10 @@ def test_dfm_plus_preset_follows_the_action_space_and_gives_way_to_params():
     from fml.experiment.config import load_sweep
 
     box, discrete = configure_plus({}, "box"), configure_plus({}, "discrete")
-    assert box.planner == DFM_PLUS["box"]["planner"] and box.planner_config.iterations == 4
+    assert box.planner == DFM_PLUS["box"]["planner"] == "cem"
+    assert (box.planner_config.iterations, box.planner_config.population) == (2, 50)
+    assert box.model.regressor == "extra_trees"
+    assert box.model.regressor_params == {"n_estimators": 5}
     assert discrete.planner == "rhea" and discrete.value == "fitted"
     assert discrete.value_interval == 250 and discrete.model.regressor == "tree"
     assert configure_plus({"value": "none"}, "discrete").value == "none"  # params win

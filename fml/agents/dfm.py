@@ -13,6 +13,7 @@ whichever has it; a key none of them has is an error naming it.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import time
 from collections.abc import Mapping
@@ -160,16 +161,22 @@ def configure(params: Mapping[str, Any], space: str | None = None, name: str = "
 
 
 DFM_PLUS: dict[str, dict[str, Any]] = {
-    "box": {"planner": "cem", "iterations": 4, "population": 50},
+    "box": {
+        "planner": "cem",
+        "iterations": 2,
+        "population": 50,
+        "regressor": "extra_trees",
+        "regressor_params": {"n_estimators": 5},
+    },
     "discrete": {"value": "fitted", "value_interval": 250},
 }
 """The ``dfm_plus`` preset: flat DFM parameters over the faithful defaults, by the task's kind of
-actions (one rule for any task, nothing per task): on box actions iCEM (4 iterations of 50
-plans) for the one-generation RHEA; on discrete actions a fitted value at the horizon's end
-(single trees, refit every 250 steps). docs/beyond-the-paper.md ("The dfm_plus preset") says
-how it was chosen, on tuning seeds 100-102 of ``params/sweeps/beyond-tuning.yaml`` and probes,
-and what it reached on seeds 0-4 (``params/sweeps/beyond-goals.yaml``). Parameters given with it
-win (``--set value=none``)."""
+actions (one rule for any task, nothing per task): on box actions iCEM (2 iterations of 50
+plans) on 5 extra trees per dimension, for the one-generation RHEA on one tree; on discrete
+actions a fitted value at the horizon's end (single trees, refit every 250 steps).
+docs/beyond-the-paper.md ("The dfm_plus preset") says how it was chosen, on tuning seeds 100-102
+of ``params/sweeps/beyond-tuning.yaml`` and probes, and what it reached on seeds 0-4
+(``params/sweeps/beyond-goals.yaml``). Parameters given with it win (``--set value=none``)."""
 
 
 def configure_plus(params: Mapping[str, Any], space: str | None = None) -> DFMConfig:
@@ -177,8 +184,9 @@ def configure_plus(params: Mapping[str, Any], space: str | None = None) -> DFMCo
     with no ``space`` (validating params before a task is known) each preset is checked and the
     discrete one returned."""
     if space is None:
-        configure({**DFM_PLUS["box"], **dict(params)}, name="dfm_plus")
-    return configure({**DFM_PLUS[space or "discrete"], **dict(params)}, name="dfm_plus")
+        configure({**copy.deepcopy(DFM_PLUS["box"]), **dict(params)}, name="dfm_plus")
+    preset = copy.deepcopy(DFM_PLUS[space or "discrete"])  # the preset's dicts stay its own
+    return configure({**preset, **dict(params)}, name="dfm_plus")
 
 
 class ForwardModelAgent(StepAgent):
