@@ -48,8 +48,9 @@ AGENTS.register("dfm", ForwardModelAgent, DFMConfig,
                 "forward model learning: decomposed decision-tree model + RHEA (the paper's agent)",
                 configure=configure, check=check_for_env, spaces=("discrete", "box"))  # fmt: skip
 AGENTS.register("dfm_plus", ForwardModelAgent, DFMConfig,
-                "DFM beyond the paper, a preset by kind of actions: iCEM on box actions, a "
-                "learned value at the horizon's end on discrete ones (fml.agents.dfm.DFM_PLUS)",
+                "DFM beyond the paper, a preset by kind of actions: iCEM on 5 extra trees on box "
+                "actions, a learned value at the horizon's end on discrete ones "
+                "(fml.agents.dfm.DFM_PLUS)",
                 configure=configure_plus, check=check_for_env, spaces=("discrete", "box"),
                 preset=DFM_PLUS)  # fmt: skip
 AGENTS.register("dqn", make_dqn, DQNConfig,
