@@ -85,6 +85,8 @@ def test_dfm_plus_preset_follows_the_action_space_and_gives_way_to_params():
     assert (box.planner_config.iterations, box.planner_config.population) == (2, 50)
     assert box.model.regressor == "extra_trees"
     assert box.model.regressor_params == {"n_estimators": 5}
+    box.model.regressor_params["n_estimators"] = 9  # a run's config cannot edit the preset
+    assert configure_plus({}, "box").model.regressor_params == {"n_estimators": 5}
     assert discrete.planner == "rhea" and discrete.value == "fitted"
     assert discrete.value_interval == 250 and discrete.model.regressor == "tree"
     assert configure_plus({"value": "none"}, "discrete").value == "none"  # params win

@@ -13,7 +13,6 @@ whichever has it; a key none of them has is an error naming it.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import time
 from collections.abc import Mapping
@@ -184,9 +183,8 @@ def configure_plus(params: Mapping[str, Any], space: str | None = None) -> DFMCo
     with no ``space`` (validating params before a task is known) each preset is checked and the
     discrete one returned."""
     if space is None:
-        configure({**copy.deepcopy(DFM_PLUS["box"]), **dict(params)}, name="dfm_plus")
-    preset = copy.deepcopy(DFM_PLUS[space or "discrete"])  # the preset's dicts stay its own
-    return configure({**preset, **dict(params)}, name="dfm_plus")
+        configure({**DFM_PLUS["box"], **dict(params)}, name="dfm_plus")
+    return configure({**DFM_PLUS[space or "discrete"], **dict(params)}, name="dfm_plus")
 
 
 class ForwardModelAgent(StepAgent):
