@@ -95,16 +95,32 @@ def optimizers_of(*owners: Any) -> list:
     return found
 
 
-def mlp(n_in: int, hidden: Sequence[int], n_out: int):
-    """A ReLU MLP ``n_in -> hidden... -> n_out`` (linear output)."""
+WEIGHT_INITS = ("torch", "glorot")
+"""How :func:`mlp` initialises its layers: ``torch``, PyTorch's default for ``nn.Linear``
+(Kaiming-uniform weights with ``a = sqrt(5)``, uniform biases); ``glorot``, Keras's default for
+``Dense`` (Glorot-uniform weights, zero biases), which the original's keras-rl baselines had."""
+
+
+def mlp(n_in: int, hidden: Sequence[int], n_out: int, init: str = "torch"):
+    """A ReLU MLP ``n_in -> hidden... -> n_out`` (linear output), initialised by ``init`` (one of
+    :data:`WEIGHT_INITS`; ``glorot`` re-initialises every layer after torch's own draws)."""
+    import torch
     import torch.nn as nn
 
+    if init not in WEIGHT_INITS:
+        raise ValueError(f"init must be one of {WEIGHT_INITS}, got {init!r}")
     layers: list = []
     last = n_in
     for h in hidden:
         layers += [nn.Linear(last, h), nn.ReLU()]
         last = h
     layers.append(nn.Linear(last, n_out))
+    if init == "glorot":
+        with torch.no_grad():
+            for layer in layers:
+                if isinstance(layer, nn.Linear):
+                    nn.init.xavier_uniform_(layer.weight)
+                    nn.init.zeros_(layer.bias)
     return nn.Sequential(*layers)
 
 
