@@ -78,9 +78,8 @@ class SarsaAgent(StepAgent):
         self.opt = torch.optim.Adam(self.q.parameters(), lr=c.learning_rate)
         multi_tensor(self.opt)
         self._pending: tuple | None = None  # (s, a, r) waiting for a'
-        self._deferred: tuple | None = (
-            None  # keras_terminal: (s, a, r, Q(s', a')) until done is known
-        )
+        # keras_terminal: (s, a, r, Q(s', a')), its update waiting for this step's done
+        self._deferred: tuple | None = None
 
     def _q(self, obs: np.ndarray) -> np.ndarray:
         with self.torch.no_grad():
