@@ -95,6 +95,20 @@ def test_carry_save_restore_resumes_to_identical_episodes(tmp_path):
     assert carry.restore(store) == []
 
 
+def test_a_checkpoint_over_the_size_limit_is_not_carried(tmp_path):
+    """Large checkpoints (SAC's replay buffer, CEM's memory) stay local, said in one line."""
+    store = tmp_path / "store"
+    checkpoint.write(store / ".checkpoints" / "big", 10, {"run": "big"}, b"x" * 5000)
+    checkpoint.write(store / ".checkpoints" / "small", 10, {"run": "small"}, b"x" * 50)
+    lines = carry.save(store, max_bytes=2000)
+    assert lines[0].startswith("big: step 10 not carried (") and "limit" in lines[0]
+    assert lines[1] == "small: step 10 carried (0.0 MB)"
+    assert not (store / carry.CARRY / "big").exists()
+    assert [p.name for p in (store / carry.CARRY / "small").iterdir()] == [
+        "checkpoint-0000000010.pkl.xz"
+    ]
+
+
 def test_a_torn_carried_checkpoint_is_refused(tmp_path, capsys):
     from fml.cli import main
 

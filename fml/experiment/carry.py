@@ -65,10 +65,18 @@ def _drop(folder: Path, keep: Path | None = None) -> None:
         folder.rmdir()
 
 
-def save(store: Path) -> list[str]:
-    """Carry each unfinished run's newest valid checkpoint; drop finished runs' carried ones.
+MAX_CARRY_BYTES = 100_000_000
+"""The largest checkpoint :func:`save` carries (its size on disk, before compression). A DFM
+checkpoint holds rows, ~15 MB at 100k steps; those of agents with large memories (SAC's replay
+buffer, ~150 MB; CEM's episode-parameter memory, hundreds of MB) stay local: git is no place for
+them, and such a run on another machine starts again from its last carried step or from zero."""
 
-    Returns one line per run touched (what was carried or dropped, and the size)."""
+
+def save(store: Path, max_bytes: int = MAX_CARRY_BYTES) -> list[str]:
+    """Carry each unfinished run's newest valid checkpoint up to ``max_bytes`` (larger ones are
+    left local, with a line saying so); drop finished runs' carried ones.
+
+    Returns one line per run touched (what was carried, left or dropped, and the size)."""
     store = Path(store)
     lines: list[str] = []
     carry = store / CARRY
@@ -90,6 +98,11 @@ def save(store: Path) -> list[str]:
         carried = _carried(carry / run_id)
         if carried and _step(carried[-1]) >= step:
             lines.append(f"{run_id}: step {_step(carried[-1])} already carried")
+            continue
+        size = path.stat().st_size
+        if size > max_bytes:
+            lines.append(f"{run_id}: step {step} not carried ({size / 1e6:.1f} MB, over the "
+                         f"{max_bytes / 1e6:.0f} MB limit; it stays in .checkpoints/ here)")  # fmt: skip
             continue
         data = lzma.compress(path.read_bytes(), preset=6)
         _atomic_write(target, data)
