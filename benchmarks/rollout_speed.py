@@ -15,7 +15,13 @@ kernels, interleaved over several rounds (median). Outputs must be identical (ch
 the machine, ms per decision of each and their ratio; last line ``rollout_speedup_100k=<smallest
 ratio at 100k rows>``.
 
+``--ensemble K`` fits K extra trees per target instead (the ensemble's members' mean);
+``--lanes N`` also times the current kernel at a block width of N plans (16: the width before
+the single-threaded rollout walked the whole population together, ``trees.SERIAL_LANES``) and
+checks that it gives the same outputs.
+
     python benchmarks/rollout_speed.py [--rows 2000 100000] [--tasks CartPole-v1 LunarLander-v3]
+        [--ensemble 5] [--lanes 16]
 """
 
 from __future__ import annotations
@@ -256,11 +262,14 @@ def _ref_rollout_serial(obs_hist, act_hist, plans, nodes, value, tree_start,
 # ---- the benchmark ------------------------------------------------------------------------
 
 
-def fitted_model(task: str, rows: int) -> tuple[DecomposedForwardModel, object]:
-    """A faithful model fitted on ``rows`` rows of random play, and its action spec."""
+def fitted_model(task: str, rows: int, ensemble: int = 0) -> tuple[DecomposedForwardModel, object]:
+    """A faithful model (or ``ensemble`` extra trees per target) fitted on ``rows`` rows of
+    random play, and its action spec."""
     env = make_env(task, seed=0)
     agent = make_agent("random", env, 0)
-    cfg = make_agent("dfm", make_env(task), 0).config.model
+    params = ({"regressor": "extra_trees", "regressor_params": {"n_estimators": ensemble}}
+              if ensemble else None)  # fmt: skip
+    cfg = make_agent("dfm", make_env(task), 0, params).config.model
     model = DecomposedForwardModel(agent.obs_dim, agent.spec.act_dim, cfg, np.random.default_rng(0))
     obs, _ = env.reset(seed=0)
     prev = obs
@@ -303,9 +312,10 @@ def reference_rollout(packed, obs_hist, act_hist, plans, term_target: int):
     return states, rewards, term
 
 
-def current_rollout(packed, obs_hist, act_hist, plans, term_target: int):
+def current_rollout(packed, obs_hist, act_hist, plans, term_target: int, lanes=None):
     D = obs_hist.shape[2]
-    return trees.rollout(packed, obs_hist, act_hist, plans, False, D, term_target)[:3]
+    return trees.rollout(packed, obs_hist, act_hist, plans, False, D, term_target,
+                         lanes=lanes)[:3]  # fmt: skip
 
 
 def main(argv=None) -> int:
@@ -314,18 +324,28 @@ def main(argv=None) -> int:
     p.add_argument("--rows", nargs="*", type=int, default=[2_000, 100_000])
     p.add_argument("--decisions", type=int, default=30, help="decisions per round and kernel")
     p.add_argument("--rounds", type=int, default=7)
+    p.add_argument("--lanes", type=int, default=0,
+                   help="also time the current kernel at this block width (e.g. 16, the width "
+                        "before SERIAL_LANES): column 'at N', ratio 'N/cur'")  # fmt: skip
+    p.add_argument(
+        "--ensemble",
+        type=int,
+        default=0,
+        help="fit K extra trees per target instead of the faithful tree",
+    )
     args = p.parse_args(argv)
 
     from fml.experiment.provenance import machine_report
 
     print(machine_report())
     print("ms per decision (100 plans x 40 steps through every tree), median of interleaved rounds")
+    at = f"at {args.lanes}" if args.lanes else ""
     print(f"{'task':<16}{'rows':>8}{'trees':>6}{'nodes':>9}{'reference':>11}{'current':>9}"
-          f"{'ratio':>7}{'identical':>10}")  # fmt: skip
+          f"{'ratio':>7}{'identical':>10}" + (f"{at:>9}{f'{args.lanes}/cur':>8}" if at else ""))  # fmt: skip
     at_most = {}
     for task in args.tasks:
         for rows in args.rows:
-            model, spec = fitted_model(task, rows)
+            model, spec = fitted_model(task, rows, args.ensemble)
             packed = model.packed
             ref_packed = _ref_pack(model._fitted)
             term_target = model.obs_dim + 1 if model.learned_termination else -1
@@ -338,17 +358,31 @@ def main(argv=None) -> int:
                 for u, v in zip(a, b, strict=True)
                 for x, y in zip(u, v, strict=True)
             )
-            times = {"reference": [], "current": []}
+            kernels = [("reference", reference_rollout, ref_packed, {}),
+                       ("current", current_rollout, packed, {})]  # fmt: skip
+            if args.lanes:
+                kernels.append(("lanes", current_rollout, packed, {"lanes": args.lanes}))
+                same &= all(
+                    np.array_equal(x, y)
+                    for c, v in zip(cases, b, strict=True)
+                    for x, y in zip(
+                        current_rollout(packed, *c, term_target, args.lanes), v, strict=True
+                    )  # fmt: skip
+                )
+            times = {name: [] for name, *_ in kernels}
             for _ in range(args.rounds):
-                for name, fn, pk in (("reference", reference_rollout, ref_packed),
-                                     ("current", current_rollout, packed)):  # fmt: skip
+                for name, fn, pk, kw in kernels:
                     t0 = time.perf_counter()
                     for c in cases:
-                        fn(pk, *c, term_target)
+                        fn(pk, *c, term_target, **kw)
                     times[name].append((time.perf_counter() - t0) / len(cases))
             r, c = (float(np.median(times[k])) for k in ("reference", "current"))
+            extra = ""
+            if args.lanes:
+                n = float(np.median(times["lanes"]))
+                extra = f"{1e3 * n:>9.3f}{n / c:>8.2f}"
             print(f"{task:<16}{model.n:>8}{packed.target_start[-1]:>6}{packed.n_nodes:>9}"
-                  f"{1e3 * r:>11.3f}{1e3 * c:>9.3f}{r / c:>7.2f}{str(same):>10}")  # fmt: skip
+                  f"{1e3 * r:>11.3f}{1e3 * c:>9.3f}{r / c:>7.2f}{str(same):>10}" + extra)  # fmt: skip
             if not same:
                 print("outputs differ: the current kernel is wrong", file=sys.stderr)
                 return 1

@@ -110,6 +110,36 @@ def test_parallel_rollout_equals_serial():
     assert serial[3] is None and parallel[3] is None
 
 
+def test_block_width_changes_no_result():
+    """The serial rollout walks a whole population at once (SERIAL_LANES); any width gives
+    the same states, rewards, ends and disagreement, through the members' mean and sampled."""
+    env = make_env("Pendulum-v1", seed=0)
+    params = {"population": 10, "horizon": 5, "regressor": "extra_trees",
+              "regressor_params": {"n_estimators": 3}}  # fmt: skip
+    agent = make_agent("dfm", env, 0, params)
+    env.reset(seed=0)
+    agent.learn(400)
+    packed = agent.model.packed
+    assert packed.target_start[1] - packed.target_start[0] == 3
+    pop = trees.SERIAL_LANES + 22  # two blocks at the default width, the second partial
+    plans = agent.spec.sample(np.random.default_rng(3), (pop, 12))
+    hist = agent.history().repeat(pop)
+    scale = np.array([0.5, 1.0, 2.0])
+    members = np.arange(pop) % 3
+    for m in (None, members):
+        ref = trees.rollout(packed, hist.obs, hist.act, plans, False, 3, -1, scale=scale,
+                            members=m)  # fmt: skip
+        assert ref[3].max() > 0  # the members disagree somewhere
+        for lanes in (1, 7, trees.LANES, trees.SERIAL_LANES, 2 * pop):
+            for threads in (1, 2):
+                got = trees.rollout(packed, hist.obs, hist.act, plans, False, 3, -1,
+                                    threads=threads, scale=scale, members=m, lanes=lanes)  # fmt: skip
+                for a, b in zip(ref, got, strict=True):
+                    np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError, match="lanes"):
+        trees.rollout(packed, hist.obs, hist.act, plans, False, 3, -1, lanes=0)
+
+
 def test_grown_trees_pack_as_their_estimators_do():
     """The exact builder's arrays pack exactly as the sklearn estimators made from them pack
     (both relabelled breadth-first)."""

@@ -42,10 +42,10 @@ class PackedTrees:
     """Flat arrays of the trees of several targets (see the module docstring).
 
     Leaves are self-loops (see :data:`NODE`), so a walk of ``depth[k]`` levels from the root of
-    tree ``k`` ends at the right leaf without a branch on "is this a leaf": the kernels walk
-    :data:`LANES` inputs through a tree at once, branch-free, which lets the CPU overlap their
-    memory loads. ``benchmarks/rollout_speed.py`` measures this layout and walk against the
-    kernel they replaced (preorder layout, a branch per step).
+    tree ``k`` ends at the right leaf without a branch on "is this a leaf": the kernels walk a
+    block of inputs (:data:`LANES`, :data:`SERIAL_LANES`) through a tree at once, branch-free,
+    which lets the CPU overlap their memory loads. ``benchmarks/rollout_speed.py`` measures this
+    layout and walk against the kernel they replaced (preorder layout, a branch per step).
     """
 
     nodes: np.ndarray  # (n_nodes,) NODE records, each tree breadth-first, siblings paired
@@ -179,14 +179,21 @@ def pack(estimators: list) -> PackedTrees:
 
 
 LANES = 16
-"""Inputs walked through a tree together by the kernels."""
+"""Inputs walked through a tree together by the kernels (a block of plans of the threaded
+rollout, and of batch prediction)."""
+SERIAL_LANES = 128
+"""Plans walked through a tree together by the single-threaded rollout: a planner's whole
+population at once (100 plans: one block), so each tree's upper levels are loaded once for all
+of them. Each plan's walk is its own, so the results do not depend on the width; measured
+against 16 on 5-member ensembles at 20k rows, 1.2-1.5x faster (``benchmarks/rollout_speed.py``,
+``--lanes 16``)."""
 _U = numba.uint64
 _FEATURE_MASK = (1 << FEATURE_BITS) - 1
 
 
 @numba.njit(cache=True, inline="always")
 def _walk(xT, nb, root, levels, nodes, node):
-    """Walk the first ``nb`` columns of ``xT (n_features, LANES)`` from the root of the tree at
+    """Walk the first ``nb`` columns of ``xT (n_features, lanes)`` from the root of the tree at
     ``root`` down ``levels`` levels (its depth); ``node[b]`` ends at lane ``b``'s leaf.
 
     Each step is arithmetic (see :data:`NODE`): a conditional ``right if x > t else left``
@@ -211,7 +218,7 @@ def _walk(xT, nb, root, levels, nodes, node):
 
 @numba.njit(cache=True)
 def _block_target(xT, nb, j, nodes, value, tree_start, depth, target_start, node, out):
-    """Target ``j`` for the first ``nb`` columns of ``xT (n_features, LANES)`` into ``out``: the
+    """Target ``j`` for the first ``nb`` columns of ``xT (n_features, lanes)`` into ``out``: the
     mean of its trees' predictions, summed in order, as sklearn's forests take it."""
     t0 = target_start[j]
     t1 = target_start[j + 1]
@@ -338,24 +345,25 @@ def _rollout_block(
     want_spread,  # bool
     members,  # (pop,) int64: each plan's member, if sampled
     sampled,  # bool: each plan follows its member (else the members' mean)
+    lanes,  # plans of the block (from p0), walked through each tree together
 ):
     pop, m, D = obs_hist.shape
     H = plans.shape[1]
     A = plans.shape[2]
     n_feat = m * D + m * A
-    x32 = np.empty((n_feat, LANES), dtype=np.float32)  # inputs of the block, transposed
-    node = np.empty(LANES, dtype=np.int64)
-    col = np.empty(LANES, dtype=np.float64)
-    rew = np.empty(LANES, dtype=np.float64)
-    term = np.zeros(LANES, dtype=np.bool_)
-    o = np.empty((LANES, m, D), dtype=np.float64)
-    a = np.empty((LANES, m, A), dtype=np.float64)
-    done = np.zeros(LANES, dtype=np.bool_)
-    sd = np.empty(LANES, dtype=np.float64)
-    dis = np.zeros(LANES, dtype=np.float64)
-    memb = np.zeros(LANES, dtype=np.int64)
-    roots = np.zeros(LANES, dtype=np.int64)
-    nb = min(LANES, pop - p0)
+    x32 = np.empty((n_feat, lanes), dtype=np.float32)  # inputs of the block, transposed
+    node = np.empty(lanes, dtype=np.int64)
+    col = np.empty(lanes, dtype=np.float64)
+    rew = np.empty(lanes, dtype=np.float64)
+    term = np.zeros(lanes, dtype=np.bool_)
+    o = np.empty((lanes, m, D), dtype=np.float64)
+    a = np.empty((lanes, m, A), dtype=np.float64)
+    done = np.zeros(lanes, dtype=np.bool_)
+    sd = np.empty(lanes, dtype=np.float64)
+    dis = np.zeros(lanes, dtype=np.float64)
+    memb = np.zeros(lanes, dtype=np.int64)
+    roots = np.zeros(lanes, dtype=np.int64)
+    nb = min(lanes, pop - p0)
     for b in range(nb):
         done[b] = False
         if sampled:
@@ -440,24 +448,26 @@ def _rollout_block(
 @numba.njit(cache=True)
 def _rollout_serial(obs_hist, act_hist, plans, nodes, value, tree_start,
                     depth, target_start, absolute, reward_target, term_target, states, rewards,
-                    terminated, scale, spread, want_spread, members, sampled):  # fmt: skip
-    for p0 in range(0, plans.shape[0], LANES):
+                    terminated, scale, spread, want_spread, members, sampled,
+                    lanes):  # fmt: skip
+    for p0 in range(0, plans.shape[0], lanes):
         _rollout_block(p0, obs_hist, act_hist, plans, nodes, value,
                        tree_start, depth, target_start, absolute, reward_target, term_target,
                        states, rewards, terminated, scale, spread, want_spread, members,
-                       sampled)  # fmt: skip
+                       sampled, lanes)  # fmt: skip
 
 
 @numba.njit(cache=True, parallel=True)
 def _rollout_parallel(obs_hist, act_hist, plans, nodes, value, tree_start,
                       depth, target_start, absolute, reward_target, term_target, states, rewards,
-                      terminated, scale, spread, want_spread, members, sampled):  # fmt: skip
-    n_blocks = (plans.shape[0] + LANES - 1) // LANES
+                      terminated, scale, spread, want_spread, members, sampled,
+                      lanes):  # fmt: skip
+    n_blocks = (plans.shape[0] + lanes - 1) // lanes
     for blk in numba.prange(n_blocks):
-        _rollout_block(blk * LANES, obs_hist, act_hist, plans, nodes,
+        _rollout_block(blk * lanes, obs_hist, act_hist, plans, nodes,
                        value, tree_start, depth, target_start, absolute, reward_target,
                        term_target, states, rewards, terminated, scale, spread,
-                       want_spread, members, sampled)  # fmt: skip
+                       want_spread, members, sampled, lanes)  # fmt: skip
 
 
 def rollout(
@@ -471,6 +481,7 @@ def rollout(
     threads: int = 1,
     scale: np.ndarray | None = None,
     members: np.ndarray | None = None,
+    lanes: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Fused rollout: ``states (pop, H, D)``, ``rewards (pop, H)``, ``terminated (pop, H)``,
     and with ``scale (D,)`` the ensemble's disagreement ``(pop, H)`` (else ``None``).
@@ -489,6 +500,9 @@ def rollout(
 
     ``threads > 1`` spreads blocks of plans over that many threads (0: numba's default, all
     cores); each plan's arithmetic is the same either way, so results are identical.
+    ``lanes``: plans per block, walked through each tree together (default
+    :data:`SERIAL_LANES` on one thread, :data:`LANES` per block on several); it changes only
+    the speed, never a result.
     """
     pop, H, _ = plans.shape
     D = obs_hist.shape[2]
@@ -510,6 +524,10 @@ def rollout(
             raise ValueError(f"members must be ({pop},) non-negative ints, got {members!r}")
     else:
         members = np.zeros(0, dtype=np.int64)
+    if lanes is None:
+        lanes = SERIAL_LANES if threads == 1 else LANES
+    if lanes < 1:
+        raise ValueError(f"lanes must be >= 1, got {lanes}")
     if threads == 1:
         kernel = _rollout_serial
     else:
@@ -532,5 +550,6 @@ def rollout(
         want,
         members,
         sampled,
+        int(lanes),
     )
     return states, rewards, term, (spread if want else None)
