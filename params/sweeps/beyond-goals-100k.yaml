@@ -6,7 +6,7 @@
 # planning and fitting ~1.1x the faithful agent's on the discrete tasks and ~2x on the Swimmer,
 # i.e. about 1-1.5 h a run on the Acrobot, 2-4.5 h on LunarLander and 5-7 h on the Swimmer (one
 # core), ~40-60 core-hours in all; run the Acrobot first, then LunarLander, then the Swimmer:
-#   STORE=results/beyond bash tools/paper_sweep.sh beyond-v2 params/sweeps/beyond-goals-100k.yaml \
+#   STORE=results/beyond bash tools/paper_sweep.sh beyond-v3 params/sweeps/beyond-goals-100k.yaml \
 #     1 HH:MM --partial --tasks fml/AcrobotHeight-v1
 # The faithful agent is not run again here: its 100k runs on the same seeds are the paper sweep's
 # (results/paper, Table II's training return; they have no evaluation episodes).
