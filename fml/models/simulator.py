@@ -73,8 +73,12 @@ SETTERS = {
 
 
 def _pow2(x: np.ndarray) -> np.ndarray:
-    """``x**2`` as a numpy scalar computes it (``pow``), elementwise."""
-    return np.power(x, np.full(x.shape, 2, dtype=x.dtype))
+    """``x**2`` as gymnasium computes it on one state (a numpy scalar's power: the C library's
+    ``pow``, ``powf`` for float32), elementwise. Not ``np.power`` on the array: on CPUs with
+    AVX-512 numpy computes array powers with its own SIMD routine, which differs from ``pow`` in
+    the last bit for ~3% of inputs (and ``x * x`` for ~0.1%); element by element as numpy
+    scalars it is the same on every CPU."""
+    return np.array([v**2 for v in x.ravel()], dtype=x.dtype).reshape(x.shape)
 
 
 def _pendulum_batch(env, obs: np.ndarray, actions: np.ndarray) -> Rollout:
