@@ -9,7 +9,10 @@
 # evaluation is within 10 of the preset's on CartPole at 5k (the goal's point) and higher on
 # the Acrobot at 20k; otherwise the preset stays. Either way it is then reported on seeds 0-4.
 name: beyond-discrete-probe
-tasks: [CartPole-v1, fml/AcrobotHeight-v1]
+# LunarLander-v3 added 2026-12-19, after the rule above was applied (the preset stayed): its runs
+# are for re-choosing the discrete half on all three discrete tasks once LunarLander's 20k
+# ablation is in (docs/beyond-the-paper.md, "Still to build and measure").
+tasks: [CartPole-v1, fml/AcrobotHeight-v1, LunarLander-v3]
 agents:
   dfm_plus: {fit_threads: 1}
   dfm:
