@@ -17,9 +17,14 @@ walks.
 The projection: a run of N steps refits every 100 steps and decides at every step, so its
 planning and fitting cost is the sum over its history of ms per decision and seconds per refit
 at the rows it had then (piecewise linear between the measured sizes, flat below the smallest);
-``ratio_100k`` is that sum over the faithful agent's, evaluation episodes aside.
+``ratio_100k`` is that sum over the faithful agent's, evaluation episodes aside. ``--growth G``
+also projects each kind under the growing refit schedule (``refit=growing, refit_growth=G``:
+refit once the new rows reach G of all rows, at least every 100; a refit costs the same
+whatever the rows since the last, measured: it regrows the trees on all rows), over the
+faithful agent's fixed schedule; ``--from-csv`` re-projects a table written by ``--csv``.
 
     python benchmarks/piece_cost.py [--tasks ...] [--rows 2000 20000 100000] [--decisions 10]
+    python benchmarks/piece_cost.py --from-csv table.csv --growth 0.01
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ import pandas as pd
 
 from fml.agents import make_agent
 from fml.envs import make_env
+from fml.experiment.cost import refit_rows
 
 ET5 = {"regressor": "extra_trees", "regressor_params": {"n_estimators": 5}}
 KINDS: dict[str, tuple[str, dict]] = {
@@ -110,16 +116,19 @@ def timed_decisions(agent, situations: list[np.ndarray]) -> float:
     return (time.perf_counter() - t0) / len(situations)
 
 
-def projected(table: pd.DataFrame, steps: int, value_interval: dict[str, int]) -> pd.Series:
+def projected(table: pd.DataFrame, steps: int, value_interval: dict[str, int],
+              growth: float = 0.0) -> pd.Series:  # fmt: skip
     """One-core seconds of planning and fitting of a ``steps``-step run per kind (module
-    docstring): ms per decision and seconds per refit interpolated in the rows."""
+    docstring): ms per decision and seconds per refit interpolated in the rows; ``growth``:
+    the growing refit schedule's (:func:`fml.experiment.cost.refit_rows`)."""
     out = {}
     grid = np.arange(REFIT_EVERY, steps + 1, REFIT_EVERY)
+    fits = refit_rows(steps, growth, REFIT_EVERY)
     for kind, g in table.groupby("kind", sort=False):
         g = g.sort_values("rows")
         rows = g["rows"].to_numpy(float)
         plan = np.interp(grid, rows, g["ms_per_decision"].to_numpy()) * REFIT_EVERY / 1e3
-        fit = np.interp(grid, rows, g["fit_s"].to_numpy())
+        fit = np.interp(fits, rows, g["fit_s"].to_numpy())
         vgrid = np.arange(value_interval.get(kind, steps + 1), steps + 1,
                           value_interval.get(kind, steps + 1))  # fmt: skip
         vfit = np.interp(vgrid, rows, g["value_fit_s"].to_numpy()).sum() if len(vgrid) else 0.0
@@ -137,11 +146,19 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--kinds", default=";".join(KINDS), help="semicolon-separated kind labels")
     ap.add_argument("--csv", default="", help="also write the table here")
+    ap.add_argument("--from-csv", default="", help="project a table written by --csv, no runs")
+    ap.add_argument("--growth", type=float, default=0.0,
+                    help="also project under the growing refit schedule at this growth")  # fmt: skip
     args = ap.parse_args()
     kinds = [k.strip() for k in args.kinds.split(";") if k.strip()]
     unknown = [k for k in kinds if k not in KINDS]
     if unknown:
         raise SystemExit(f"unknown kinds {unknown}; known: {list(KINDS)}")
+    if args.from_csv:
+        table = pd.read_csv(args.from_csv)
+        kinds = [k for k in kinds if k in set(table["kind"])]
+        report(table, kinds, int(table["rows"].max()), args.growth)
+        return
     print(machine_report())
     rows_list = sorted(args.rows)
     all_rows = []
@@ -180,19 +197,30 @@ def main() -> None:
     table = pd.DataFrame(all_rows)
     if args.csv:
         table.to_csv(args.csv, index=False)
+    report(table, kinds, rows_list[-1], args.growth)
+    print(machine_report())
+
+
+def report(table: pd.DataFrame, kinds: list[str], steps: int, growth: float) -> None:
+    """Print each task's projected run over the faithful agent's (and under ``growth``)."""
     intervals = {k: int(KINDS[k][1].get("value_interval", 250 if KINDS[k][0] == "dfm_plus"
                                           else 0)) or 10**9 for k in kinds}  # fmt: skip
-    print(
-        f"\nprojected planning + fitting of a {rows_list[-1]}-step run, over the faithful agent's"
-    )
+    print(f"\nprojected planning + fitting of a {steps}-step run, over the faithful agent's")
     for task, g in table.groupby("task", sort=False):
-        p = projected(g, rows_list[-1], intervals)
-        ratio = (p / p.get("faithful", np.nan)).round(2)
+        p = projected(g, steps, intervals)
+        base = p.get("faithful", np.nan)
+        ratio = (p / base).round(2)
         print(
-            f"{task}: faithful {p.get('faithful', np.nan) / 3600:.2f} h; "
+            f"{task}: faithful {base / 3600:.2f} h; "
             + ", ".join(f"{k} {v}x" for k, v in ratio.items() if k != "faithful")
         )
-    print(machine_report())
+        if growth > 0:
+            n = len(refit_rows(steps, growth, REFIT_EVERY))
+            pg = (projected(g, steps, intervals, growth) / base).round(2)
+            print(
+                f"  growing refits ({growth:g} of the rows, {n} refits against "
+                f"{steps // REFIT_EVERY}): " + ", ".join(f"{k} {v}x" for k, v in pg.items())
+            )
 
 
 if __name__ == "__main__":

@@ -157,6 +157,41 @@ def test_goal_table_pairs_seeds_and_measures_the_shortfall():
     assert late["mean"] == 50.0 and np.isnan(late["baseline_mean"]) and np.isnan(late["goal"])
 
 
+def test_preset_choice_normalises_per_task_and_needs_every_task():
+    import pandas as pd
+    import pytest
+
+    from fml.analysis.tables import preset_choice
+
+    goals = {"A": 500.0, "B": -100.0}
+    # per task (mean over seeds 0-1 and steps 5, 10): base A 300, B -400
+    rows = [("A", "base", st, s, 300.0) for st in (5, 10) for s in (0, 1)]
+    rows += [("B", "base", st, s, -400.0) for st in (5, 10) for s in (0, 1)]
+    # x: A at the goal (1.0), B no better than base (0.0): score 0.5
+    rows += [("A", "x", st, s, 500.0) for st in (5, 10) for s in (0, 1)]
+    rows += [("B", "x", st, s, -400.0) for st in (5, 10) for s in (0, 1)]
+    # y: A 400 (0.5), B -250 at step 5 and -150 at 10 (mean -200: 2/3): score 7/12
+    rows += [("A", "y", st, s, 400.0) for st in (5, 10) for s in (0, 1)]
+    rows += [("B", "y", st, s, r) for st, r in ((5, -250.0), (10, -150.0)) for s in (0, 1)]
+    # z: the best score, but seed 1 missing on B: not complete, never chosen
+    rows += [("A", "z", st, s, 500.0) for st in (5, 10) for s in (0, 1)]
+    rows += [("B", "z", st, 0, -100.0) for st in (5, 10)]
+    ev = pd.DataFrame(rows, columns=["task", "agent", "step", "seed", "return"])
+    out = preset_choice(ev, "base", goals).set_index("candidate")
+    assert out.loc["x", "A"] == 1.0 and out.loc["x", "B"] == 0.0
+    assert out.loc["y", "score"] == pytest.approx(7 / 12)
+    assert out.loc["z", "score"] == 1.0 and not out.loc["z", "complete"]
+    assert list(out.index[out["chosen"]]) == ["y"]
+    # within the tie margin the cheaper one is chosen
+    tied = preset_choice(ev, "base", goals, tie=0.1, cost={"x": 1.0, "y": 3.0})
+    assert list(tied.loc[tied["chosen"], "candidate"]) == ["x"]
+    # the steps chosen: at step 10 alone y's B is 5/6
+    late = preset_choice(ev, "base", goals, steps=[10]).set_index("candidate")
+    assert late.loc["y", "B"] == pytest.approx(250 / 300)
+    with pytest.raises(ValueError, match="baseline"):
+        preset_choice(ev, "nobody", goals)
+
+
 def test_preset_runs_refuse_the_tuning_seeds_before_computing(tmp_path):
     import pytest
 

@@ -1,5 +1,6 @@
 """The DFM agent: configuration, exposure of plans, learning, determinism."""
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -57,6 +58,31 @@ def test_refit_schedules():
     assert fits({}) == 10  # every 100 steps (episode ends fall on multiples of 100)
     assert fits({"refit_interval": 250, "refit_on_episode_end": False}) == 4
     assert fits({"refit": "growing", "refit_growth": 0.5, "refit_on_episode_end": False}) < 10
+
+
+def test_growing_schedule_is_the_fixed_one_until_its_interval_grows():
+    # interval max(100, 0.25 * rows): the fixed schedule until 400 rows, then longer intervals
+    # and no refits at CartPole's short episode ends
+    small = {"population": 8, "horizon": 5}
+    growing = {**small, "refit": "growing", "refit_growth": 0.25}
+    pd.testing.assert_frame_equal(
+        train("dfm", "CartPole-v1", 400, seed=3, params=small),
+        train("dfm", "CartPole-v1", 400, seed=3, params=growing),
+    )
+
+    def fits(params, steps):
+        env = make_env("CartPole-v1", seed=3)
+        agent = make_agent("dfm", env, 3, params)
+        env.reset(seed=3)
+        agent.learn(steps)
+        return agent.model.n_fits, agent.model.n
+
+    fixed_fits, _ = fits(small, 1500)
+    grown_fits, rows = fits(growing, 1500)
+    # after 400 rows every refit waits for a quarter of the rows: at most log(rows/400)/log(1.25)
+    assert fits(small, 400)[0] == fits(growing, 400)[0]
+    assert grown_fits <= fits(growing, 400)[0] + 1 + np.log(rows / 400) / np.log(1.25)
+    assert grown_fits < fixed_fits
 
 
 def test_same_seed_same_returns_box_actions():

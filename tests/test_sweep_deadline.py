@@ -36,6 +36,21 @@ def test_estimates_come_from_stored_runs_else_priors():
     assert makespan([3, 3, 2, 2, 2], 2) == 7.0  # longest first, each to the least loaded worker
 
 
+def test_growing_refits_are_priced_by_the_rows_they_regrow():
+    from fml.experiment.config import load_sweep
+    from fml.experiment.cost import FIT_SHARE, refit_work, settings_factor
+
+    assert refit_work(1000) == sum(range(100, 1001, 100))
+    # 1% growth: every 100 steps until 10,000 rows, then fewer refits
+    assert refit_work(10_000, 0.01) == refit_work(10_000)
+    assert refit_work(100_000, 0.01) < 0.25 * refit_work(100_000)
+    (growing,) = load_sweep({"tasks": ["CartPole-v1"], "seeds": [0], "steps": 1000, "agents": {
+        "dfm": [{"refit": "growing", "refit_growth": 0.01}]}}).runs  # fmt: skip
+    assert settings_factor(growing.config, 10_000) == 1.0
+    share = refit_work(100_000, 0.01) / refit_work(100_000)
+    assert settings_factor(growing.config, 100_000) == pytest.approx(1 - FIT_SHARE * (1 - share))
+
+
 def test_a_variant_is_priced_by_its_own_runs_else_by_its_settings():
     import pandas as pd
 

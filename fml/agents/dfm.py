@@ -43,13 +43,18 @@ class DFMConfig:
     """Plan on the learned model, or on the true simulator (to judge planners apart from models;
     classic-control and MuJoCo tasks only)."""
     refit: Literal["fixed", "growing"] = "fixed"
-    """Refit schedule: every ``refit_interval`` steps, or an interval growing with the data."""
+    """Refit schedule: every ``refit_interval`` steps, or an interval growing with the data
+    (``max(refit_interval, refit_growth * rows)``; the same as ``fixed`` until the rows reach
+    ``refit_interval / refit_growth``, and from there on episode ends no longer refit). A refit
+    costs the same whatever the rows since the last (the trees are regrown on all rows), so
+    the growing schedule cuts a long run's fitting by the refits it skips."""
     refit_interval: int = 100
     """Steps between refits (the minimum interval for ``refit="growing"``)."""
     refit_growth: float = 0.1
     """For ``refit="growing"``: refit once the new rows reach this fraction of all rows."""
     refit_on_episode_end: bool = True
-    """Also refit at every episode end (the original did)."""
+    """Also refit at every episode end (the original did); with ``refit="growing"`` only while
+    the interval has not grown."""
     pessimism: float = added(0.0)
     """Subtract this times the model's disagreement (in units of the reward's standard deviation
     over the data) from each predicted reward (beyond the paper; needs an ensemble regressor, ``extra_trees`` or ``forest``: :mod:`fml.models.shaped`).
@@ -296,11 +301,11 @@ class ForwardModelAgent(StepAgent):
         c = self.config
         if self._since_fit == 0:
             return False
-        if ended and c.refit_on_episode_end:
-            return True
         interval = c.refit_interval
         if c.refit == "growing":
             interval = max(interval, int(c.refit_growth * self.model.n))
+        if ended and c.refit_on_episode_end and interval == c.refit_interval:
+            return True
         return self._since_fit >= interval
 
     def timings(self) -> dict[str, float]:

@@ -329,6 +329,59 @@ def goal_table(
     return pd.DataFrame(rows, columns=GOAL_COLUMNS)
 
 
+def preset_choice(
+    evaluations: pd.DataFrame, baseline: str, goals: Mapping[str, float],
+    candidates: Sequence[str] | None = None, steps: Sequence[int] | None = None,
+    cost: Mapping[str, float] | None = None, tie: float = 0.02,
+) -> pd.DataFrame:  # fmt: skip
+    """The rule that chooses one half of a preset over several tasks (docs/beyond-the-paper.md,
+    "Re-choosing the preset on all its tasks"): each candidate's mean evaluation return ``R``
+    per task (over seeds, episodes and the evaluation ``steps``, default all), normalised as
+    ``(R - R_baseline) / (goal - R_baseline)`` (0: the baseline, 1: the goal), and its
+    ``score``, the mean over the ``goals``' tasks. Only a candidate with runs on every one of
+    those tasks at every one of those steps, on the baseline's seeds, is ``complete``; the
+    chosen one is the complete candidate with the highest score, or, among those within
+    ``tie`` of it, the cheapest by ``cost`` (e.g. a projected run's cost over the baseline's;
+    no cost: the highest score). One row per candidate, best first."""
+    ev = evaluations[evaluations["task"].isin(list(goals))]
+    if steps is not None:
+        ev = ev[ev["step"].isin(list(steps))]
+    if baseline not in set(ev["agent"]):
+        raise ValueError(f"no evaluations of the baseline {baseline!r} on {sorted(goals)}")
+    base = ev[ev["agent"] == baseline]
+    want = {t: set(map(tuple, g[["seed", "step"]].drop_duplicates().to_numpy()))
+            for t, g in base.groupby("task")}  # fmt: skip
+    missing = sorted(set(goals) - set(want))
+    if missing:
+        raise ValueError(f"no evaluations of the baseline {baseline!r} on {missing}")
+    r_base = base.groupby("task")["return"].mean()
+    names = list(candidates) if candidates is not None else sorted(set(ev["agent"]) - {baseline})
+    rows = []
+    for name in names:
+        mine = ev[ev["agent"] == name]
+        row: dict[str, Any] = {"candidate": name}
+        complete = True
+        for task, goal in goals.items():
+            g = mine[mine["task"] == task]
+            have = set(map(tuple, g[["seed", "step"]].drop_duplicates().to_numpy()))
+            complete &= want[task] <= have
+            r = g["return"].mean() if len(g) else np.nan
+            row[task] = float((r - r_base[task]) / (float(goal) - r_base[task]))
+        row["score"] = float(np.mean([row[t] for t in goals]))
+        row["complete"] = bool(complete)
+        row["cost"] = float((cost or {}).get(name, np.nan))
+        rows.append(row)
+    out = pd.DataFrame(rows, columns=["candidate", *goals, "score", "complete", "cost"])
+    out = out.sort_values("score", ascending=False, na_position="last").reset_index(drop=True)
+    out["chosen"] = False
+    done = out[out["complete"]]
+    if len(done):
+        near = done[done["score"] >= done["score"].max() - tie]
+        pick = near["cost"].idxmin() if near["cost"].notna().any() else near.index[0]
+        out.loc[pick, "chosen"] = True
+    return out
+
+
 def cost_table(costs: pd.DataFrame) -> pd.DataFrame:
     """Mean cost per task and agent over runs: ms per decision, fit seconds (model and value),
     wall seconds, and the mean planning horizon used (NaN where the horizon is fixed)."""

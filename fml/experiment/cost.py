@@ -66,19 +66,46 @@ VALUE_COST = 1.4
 (CartPole 10k, value refit every 250 steps, the value predicted through the compiled kernels:
 31.2 against 22.1 s of planning and fitting; 2x while the value predicted through sklearn,
 benchmarks/value_predict.py)."""
+FIT_SHARE = 0.8
+"""Share of a long DFM run's time spent refitting its model (the paper's faithful 100k runs and
+benchmarks/piece_cost.py's projection: 75-93%); what a growing refit schedule scales."""
 PLAN_SHARE = 0.5
 """Share of a faithful run's time that scales with the planner's model steps per decision (iCEM
 4x50 walks 2x RHEA's model steps and measured 1.4-2x)."""
 
 
-def settings_factor(config: dict | None) -> float:
+def refit_rows(steps: int, growth: float = 0.0, interval: int = 100) -> np.ndarray:
+    """The rows at which a ``steps``-step DFM run refits: every ``interval`` steps, or with
+    ``growth`` > 0 once the new rows reach ``growth`` of all rows, at least ``interval`` apart
+    (``refit=growing``); episode ends aside."""
+    out, n = [], interval
+    while n <= steps:
+        out.append(n)
+        n += max(interval, int(growth * n))
+    return np.asarray(out, dtype=float)
+
+
+def refit_work(steps: int, growth: float = 0.0, interval: int = 100) -> float:
+    """Rows regrown over a ``steps``-step run's refits (:func:`refit_rows`; each refit regrows
+    the trees on all rows so far, whatever the rows since the last)."""
+    return float(refit_rows(steps, growth, interval).sum())
+
+
+def settings_factor(config: dict | None, steps: int = 100_000) -> float:
     """A DFM variant's cost over the faithful agent's, from its full config (a sweep request's
     ``config``): ensemble members rolled through their mean, a fitted value, the planner's model
-    steps per decision. 1.0 for the faithful agent and for any other agent. Approximate (measured
-    on the small tasks at 2-10k steps); a variant's own stored runs replace it."""
+    steps per decision, a growing refit schedule (its share :data:`FIT_SHARE` scaled by the rows
+    it regrows over a ``steps``-step run, :func:`refit_work`). 1.0 for the faithful agent and for
+    any other agent. Approximate (measured on the small tasks at 2-10k steps); a variant's own
+    stored runs replace it."""
     if not config or "planner_config" not in config:
         return 1.0
     factor = 1.0
+    if config.get("refit") == "growing":
+        interval = int(config.get("refit_interval", 100))
+        share = refit_work(steps, float(config.get("refit_growth", 0.1)), interval) / max(
+            refit_work(steps, 0.0, interval), 1.0)  # fmt: skip
+        factor *= 1.0 - FIT_SHARE + FIT_SHARE * share
     model = config.get("model") or {}
     if model.get("regressor", "tree") != "tree" and model.get("ensemble_rollout", "mean") == "mean":
         members = int((model.get("regressor_params") or {}).get("n_estimators", 100))
@@ -151,7 +178,7 @@ def estimate(
     (:meth:`~fml.experiment.store.ResultsStore.index`) of ok runs; ``config_hash`` and ``config``
     (a request's) price a variant by its own stored runs, else by :func:`settings_factor`."""
     p = exponent(agent)
-    factor = settings_factor(config)
+    factor = settings_factor(config, steps)
     cell = pd.DataFrame(columns=["steps", "wall_s"])
     if stored is not None and len(stored):
         cell = stored[(stored["task"] == task) & (stored["agent"] == agent)]

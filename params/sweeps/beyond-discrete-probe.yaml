@@ -11,7 +11,8 @@
 name: beyond-discrete-probe
 # LunarLander-v3 added 2026-12-19, after the rule above was applied (the preset stayed): its runs
 # are for re-choosing the discrete half on all three discrete tasks once LunarLander's 20k
-# ablation is in (docs/beyond-the-paper.md, "Still to build and measure").
+# ablation is in, by the rule written before any LunarLander run finished (docs/beyond-the-paper.md,
+# "Re-choosing the preset on all its tasks"; fml.analysis.tables.preset_choice).
 tasks: [CartPole-v1, fml/AcrobotHeight-v1, LunarLander-v3]
 agents:
   dfm_plus: {fit_threads: 1}

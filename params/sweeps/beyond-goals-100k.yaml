@@ -2,10 +2,13 @@
 # predict, mean over report seeds 0-4, never used for tuning) for the dfm_plus preset on the three
 # tasks whose goals are set after 100,000 steps: fml/AcrobotHeight-v1 >= -100, LunarLander-v3 >= 200
 # and Swimmer-v5 >= 200. Evaluated at 20k and 50k as well (the curve towards the goal).
-# Cost (benchmarks/piece_cost.py, docs/beyond-the-paper.md "At the goals' scale"): the preset's
-# planning and fitting ~1.1x the faithful agent's on the discrete tasks and ~2x on the Swimmer,
-# i.e. about 1-1.5 h a run on the Acrobot, 2-4.5 h on LunarLander and 5-7 h on the Swimmer (one
-# core), ~40-60 core-hours in all; run the Acrobot first, then LunarLander, then the Swimmer:
+# Growing refits (refit=growing, refit_growth=0.01: the preset's fixed schedule exactly until
+# 10,000 rows, then a refit once the new rows reach 1% of all rows; docs/beyond-the-paper.md
+# "Growing refits for the 100k runs"): by benchmarks/piece_cost.py the preset's planning and
+# fitting is then ~0.4-0.5x the faithful agent's on the discrete tasks and ~0.84x on the Swimmer
+# (with the preset's fixed schedule 1.1x and 2.0x). Not started before the preset's halves are
+# re-chosen on all their tasks (docs/beyond-the-paper.md "Re-choosing the preset on all its
+# tasks"): the runs are the preset as it is then.
 #   STORE=results/beyond bash tools/paper_sweep.sh beyond-v3 params/sweeps/beyond-goals-100k.yaml \
 #     1 HH:MM --partial --tasks fml/AcrobotHeight-v1
 # The faithful agent is not run again here: its 100k runs on the same seeds are the paper sweep's
@@ -13,7 +16,7 @@
 name: beyond-goals-100k
 tasks: [fml/AcrobotHeight-v1, LunarLander-v3, Swimmer-v5]
 agents:
-  dfm_plus: {fit_threads: 1}
+  dfm_plus: {fit_threads: 1, refit: growing, refit_growth: 0.01}
 seeds: [0, 1, 2, 3, 4]
 steps: 100000
 store: results/beyond
