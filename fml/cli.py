@@ -159,6 +159,23 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_shortfall(args: argparse.Namespace) -> int:
+    from fml.experiment.shortfall import CONDITIONS, shortfall_study, shortfall_table
+
+    params = parse_assignments(args.set)
+    try:
+        seeds = [int(x) for x in args.seeds.split(",") if x.strip()]
+    except ValueError:
+        raise ConfigError(f"--seeds: expected seeds like 0,1,2, got {args.seeds!r}") from None
+    conditions = args.conditions.split(",") if args.conditions else list(CONDITIONS)
+    runs, summary = shortfall_study(args.agent, params, {args.env: args.steps}, seeds,
+                                    args.episodes, conditions, args.folder,
+                                    progress=not args.quiet)  # fmt: skip
+    print(summary)
+    print(shortfall_table(runs).round(1).to_string(index=False))
+    return 0
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from fml.experiment.notebooks import EXECUTED_DIR, reproduce
     from fml.paths import SCALE_FIGURES
@@ -324,6 +341,20 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--episodes", type=int, default=10, help="number of episodes (default 10)")
     e.add_argument("--seed", type=int, default=0, help="seed of the first reset (default 0)")
     e.set_defaults(func=_cmd_evaluate)
+    f = sub.add_parser("shortfall", help="why a trained DFM agent falls short: evaluate it with "
+                       "the true simulator, 4x the plans, no value (docs/beyond-the-paper.md)")  # fmt: skip
+    f.add_argument("--env", required=True, help="task name (python -m fml envs)")
+    f.add_argument("--agent", default="dfm_plus", help="a DFM agent (default dfm_plus)")
+    f.add_argument("--steps", type=int, required=True, help="training steps before evaluating")
+    f.add_argument("--seeds", default="0", help="run seeds, comma-separated (default 0)")
+    f.add_argument("--episodes", type=int, default=10, help="evaluation episodes (default 10)")
+    f.add_argument("--conditions", help="comma-separated (default: all of fml.experiment."
+                   "shortfall.CONDITIONS)")  # fmt: skip
+    f.add_argument("--set", action="append", metavar="KEY=VALUE", help="agent parameter")
+    f.add_argument("--folder", default="results/beyond/shortfall",
+                   help="where the tables are kept (default results/beyond/shortfall)")  # fmt: skip
+    f.add_argument("--quiet", action="store_true", help="no progress bar")
+    f.set_defaults(func=_cmd_shortfall)
     w = sub.add_parser("sweep", help="run or resume a sweep from a params file")
     w.add_argument("file", help="sweep params file (YAML)")
     w.add_argument("--store", help="results folder (default: the file's 'store' or results/)")

@@ -26,7 +26,8 @@ EXPECTED_FIGURES = {
                      "table2.csv", "table2.tex", "table2_sensitivity.md", "table2_sensitivity.csv"],
     "04_beyond_the_paper": ["04_evaluation.png", "04_evaluation.csv", "04_training.csv",
                             "04_cost.csv", "04_preset.png", "04_preset.csv", "04_horizon.png",
-                            "04_horizon.csv", "04_planners.png", "04_planners.csv"],
+                            "04_horizon.csv", "04_planners.png", "04_planners.csv",
+                            "04_shortfall.csv"],
     "05_build_it_yourself": ["05_learning_curve.png", "05_episodes.csv", "05_comparison.csv"],
 }  # fmt: skip
 
@@ -141,6 +142,10 @@ def _check_values(name, figs, params):
             (t, p, m, n) for t in params["planner_tasks"] for p in params["planners"]
             for m in params["planner_models"] for n in params["evaluate_at"]}  # fmt: skip
         assert (pl["runs"] == len(params["seeds"])).all() and (pl["ms_per_decision"] > 0).all()
+        sf = pd.read_csv(figs / "04_shortfall.csv")  # the swaps on every task asked
+        assert set(sf["task"]) == set(params["shortfall_tasks"]) and np.isfinite(sf["mean"]).all()
+        assert {"as trained", "true simulator", "planner x4"} <= set(sf["condition"])
+        assert (sf.loc[sf["condition"] == "as trained", "gain"] == 0).all()
     elif name == "05_build_it_yourself":  # from scratch = fml, bit for bit
         both = pd.read_csv(figs / "05_comparison.csv")
         assert both["identical"].all() and len(both) >= 3

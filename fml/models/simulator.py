@@ -17,9 +17,10 @@ float32 precision.
 
 CartPole, the Pendulum and the Acrobots are also stepped **batched**: all plans at once in
 numpy, the same arithmetic as gymnasium's ``step`` in the same order and types (a numpy
-scalar's ``x**2`` is ``pow(x, 2)``, which is not always ``x * x``: the batched code calls
-``np.power`` with an array exponent, which is), so the rollouts equal the per-plan ones bit for
-bit (``tests/test_simulator.py``) at a tenth to a fiftieth of the time
+scalar's ``x**2`` is the C library's ``pow(x, 2)``, which is not always ``x * x`` nor, on CPUs
+with AVX-512, numpy's array ``np.power``: the batched code squares element by element as numpy
+scalars, :func:`_pow2`), so the rollouts equal the per-plan ones bit for bit
+(``tests/test_simulator.py``) in a tenth to a seventeenth of the time
 (``benchmarks/simulator_speed.py``). Other tasks (Swimmer) step plan by plan.
 """
 

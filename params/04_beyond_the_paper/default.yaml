@@ -30,3 +30,9 @@ planners:
 planner_models:
   one tree: {}
   5 extra trees: {regressor: extra_trees, regressor_params: {n_estimators: 5}}
+# why the preset falls short: the same trained agent with the true simulator, 4x the plans, no
+# value (report seed 0, 2,000 steps)
+shortfall_tasks: {CartPole-v1: 2000, Pendulum-v1: 2000}
+shortfall_seeds: [0]
+shortfall_episodes: 5
+shortfall_folder: results/beyond-default/shortfall

@@ -40,3 +40,11 @@ planners:
 planner_models:
   one tree: {}
   5 extra trees: {regressor: extra_trees, regressor_params: {n_estimators: 5}}
+# why the preset falls short of its goals: its goal runs' agents (report seeds 0-4, at the goals'
+# steps) evaluated with the true simulator, 4x the plans, no value; kept in results/beyond/shortfall
+# (python -m fml shortfall --env TASK --steps N --seeds 0,1,2,3,4 --set fit_threads=1)
+shortfall_params: {fit_threads: 1}
+shortfall_tasks: {CartPole-v1: 5000, Pendulum-v1: 10000}
+shortfall_seeds: [0, 1, 2, 3, 4]
+shortfall_episodes: 10
+shortfall_folder: results/beyond/shortfall

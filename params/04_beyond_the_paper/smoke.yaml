@@ -25,3 +25,7 @@ planners:
 planner_models:
   one tree: {}
   2 extra trees: {regressor: extra_trees, regressor_params: {n_estimators: 2}}
+shortfall_params: {population: 10, horizon: 5, value_interval: 100, value_members: 5}
+shortfall_tasks: {CartPole-v1: 300}
+shortfall_episodes: 1
+shortfall_folder: results/beyond-smoke/shortfall

@@ -1,0 +1,186 @@
+"""Why a trained DFM agent falls short of a goal: its evaluation with one part made better.
+
+A goal missed by an agent that plans on a learned model can be missed by the model (its
+predictions are wrong where the plans go), by the planner (too few or too short plans find
+the good ones too rarely), or by the value at the horizon's end. Each is measured by
+evaluating the *same* trained agent (the same data, model, value and evaluation episodes)
+with one part swapped (:data:`CONDITIONS`):
+
+- ``as trained``: the agent as it is (the same returns as the run's own evaluation there);
+- ``true simulator``: its planner plans on the task itself (:class:`SimulatorModel`) instead
+  of the learned model; the learned value, if any, still scores the horizon's end; the
+  disagreement shaping (pessimism, adaptive horizon) is dropped, a simulator has no ensemble;
+- ``planner x4``: the learned model, with four times the planner's population (the same
+  horizon and iterations: four times the model steps per decision);
+- ``without the value``: the learned model without the value (agents that have one).
+
+The gap from ``as trained`` to ``true simulator`` is what the model costs, to ``planner x4``
+what more search would buy. Tasks whose state cannot be set from an observation (LunarLander)
+have no ``true simulator`` row.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from fml.settings import ConfigError
+
+CONDITIONS = ("as trained", "true simulator", "planner x4", "without the value")
+"""The swaps, in the order reported (module docstring)."""
+
+COLUMNS = ["task", "agent", "seed", "step", "condition", "episode", "return", "length"]
+"""Columns of :func:`shortfall_runs`' table: one row per evaluation episode."""
+
+
+def swapped(agent: Any, condition: str, task: str) -> Any | None:
+    """A shallow copy of the trained DFM ``agent`` with one part swapped (module docstring),
+    or None where the condition does not apply (no value; a task without a simulator). The
+    copy shares the agent's model and value, which evaluation only reads."""
+    from fml.models.shaped import ShapedModel, Shaping
+    from fml.models.simulator import SETTERS, SimulatorModel
+    from fml.planners import PLANNERS
+
+    if condition not in CONDITIONS:
+        raise ConfigError(f"unknown condition {condition!r}; known: {list(CONDITIONS)}")
+    c = agent.config
+    a = copy.copy(agent)
+    discount = float(c.planner_config.discount)
+    if condition == "true simulator":
+        if task not in SETTERS:
+            return None
+        sim = SimulatorModel(task)
+        a.eval_world = sim if agent.value is None else ShapedModel(
+            sim, Shaping(), None, agent.value, discount)  # fmt: skip
+    elif condition == "planner x4":
+        pc = c.planner_config
+        bigger = dataclasses.replace(pc, population=4 * int(pc.population))
+        entry = PLANNERS.get(c.planner)
+        a.new_extra = lambda: entry.factory(agent.spec, bigger)
+    elif condition == "without the value":
+        if agent.value is None:
+            return None
+        shaping = c.shaping(False)
+        a.eval_world = agent.model if not shaping.active else ShapedModel(
+            agent.model, shaping, None, None, discount, agent.model.reward_scale)  # fmt: skip
+    return a
+
+
+def shortfall(
+    agent: Any, task: str, episodes: int, seed: int,
+    conditions: Sequence[str] = CONDITIONS,
+) -> pd.DataFrame:  # fmt: skip
+    """:func:`~fml.experiment.saved.evaluate` the trained ``agent`` under each condition that
+    applies, on the same ``episodes`` evaluation episodes (the first reset seeded ``seed``).
+    Returns ``condition, episode, return, length`` rows."""
+    from fml.experiment.saved import evaluate
+
+    frames = []
+    for cond in conditions:
+        a = swapped(agent, cond, task)
+        if a is None:
+            continue
+        df = evaluate(a, task, episodes, seed)
+        df.insert(0, "condition", cond)
+        frames.append(df)
+    return pd.concat(frames, ignore_index=True)
+
+
+def shortfall_runs(
+    task: str, agent: str, params: Mapping[str, Any], seeds: Sequence[int], steps: int,
+    episodes: int = 10, conditions: Sequence[str] = CONDITIONS, progress: bool = False,
+) -> pd.DataFrame:  # fmt: skip
+    """Train ``agent`` with ``params`` on ``task`` for ``steps`` steps on each seed (a DFM run
+    does not depend on its budget, so this is the agent a longer run had at ``steps``), then
+    :func:`shortfall` on the evaluation episodes of the run's own evaluations (seed + the
+    evaluator's offset): one row per condition and episode (:data:`COLUMNS`). Bad input raises
+    before any training."""
+    from fml.experiment.evaluation import SEED_OFFSET
+    from fml.experiment.train import check_steps, prepare, run
+
+    unknown = [c for c in conditions if c not in CONDITIONS]
+    if unknown:
+        raise ConfigError(f"unknown conditions {unknown}; known: {list(CONDITIONS)}")
+    check_steps(episodes, "episodes")
+    specs = [prepare(agent, task, steps, s, params) for s in seeds]
+    if not hasattr(specs[0].config, "planner_config"):
+        raise ConfigError(f"{agent}: not a forward-model agent (no planner to swap)")
+    frames = []
+    for spec in specs:
+        trained = run(spec, progress=progress).agent
+        df = shortfall(trained, spec.task, episodes, spec.seed + SEED_OFFSET, conditions)
+        df.insert(0, "step", spec.steps)
+        df.insert(0, "seed", spec.seed)
+        df.insert(0, "agent", agent)
+        df.insert(0, "task", spec.task)
+        frames.append(df)
+    out = pd.concat(frames, ignore_index=True)
+    return out.astype({"seed": "int64", "step": "int64", "episode": "int64", "length": "int64",
+                       "return": float})[COLUMNS]  # fmt: skip
+
+
+def shortfall_table(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per task, step and condition: the mean evaluation return over seeds (each seed's mean
+    over its episodes), its gain over ``as trained`` (paired by seed) and the seeds it helps."""
+    per_seed = runs.groupby(["task", "step", "condition", "seed"], sort=False)["return"].mean()
+    rows = []
+    for (task, step), s in per_seed.groupby(level=["task", "step"], sort=False):
+        s = s.droplevel(["task", "step"])
+        base = s.xs("as trained", level="condition")
+        for cond in [c for c in CONDITIONS if c in s.index.get_level_values("condition")]:
+            v = s.xs(cond, level="condition")
+            gain = (v - base).dropna()
+            rows.append({"task": task, "step": int(step), "condition": cond,
+                         "seeds": len(v), "mean": float(v.mean()),
+                         "gain": float(gain.mean()) if len(gain) else np.nan,
+                         "seeds_better": f"{int((gain > 0).sum())} of {len(gain)}"})  # fmt: skip
+    return pd.DataFrame(rows, columns=["task", "step", "condition", "seeds", "mean", "gain",
+                                       "seeds_better"])  # fmt: skip
+
+
+def shortfall_study(
+    agent: str, params: Mapping[str, Any], tasks: Mapping[str, int], seeds: Sequence[int],
+    episodes: int = 10, conditions: Sequence[str] = CONDITIONS,
+    folder: str = "results/beyond/shortfall", compute: bool = True, progress: bool = False,
+) -> tuple[pd.DataFrame, str]:  # fmt: skip
+    """:func:`shortfall_runs` of ``agent`` on each task after its number of steps (``tasks``:
+    task -> steps), kept in ``folder`` (one ``<task>__<agent>__<steps>.csv`` each, with the
+    facts it was computed from beside it: a table of other settings is computed again).
+    ``compute=False`` reads the kept tables only and names the missing ones (``python -m fml
+    shortfall`` computes them). Returns the runs of every task (:data:`COLUMNS`) and a
+    summary line per task."""
+    from fml.analysis.tables import load_frame, save_frame
+    from fml.experiment.train import prepare
+
+    unknown = [c for c in conditions if c not in CONDITIONS]
+    if unknown:
+        raise ConfigError(f"unknown conditions {unknown}; known: {list(CONDITIONS)}")
+    for task, steps in tasks.items():  # every task's settings fail before any training
+        prepare(agent, task, steps, 0, params)
+    frames, lines = [], []
+    for task, steps in tasks.items():
+        name = f"{task.replace('/', '-')}__{agent}__{int(steps)}"
+        facts = {"agent": agent, "params": dict(params), "task": task, "steps": int(steps),
+                 "seeds": [int(s) for s in seeds], "episodes": int(episodes),
+                 "conditions": list(conditions)}  # fmt: skip
+        df = load_frame(name, folder, facts)
+        if df is not None:
+            lines.append(f"{task} after {steps:,} steps: kept ({len(seeds)} seeds, {folder})")
+        elif compute:
+            df = shortfall_runs(task, agent, params, seeds, steps, episodes, conditions,
+                                progress=progress)  # fmt: skip
+            save_frame(df, name, folder, facts=facts)
+            lines.append(f"{task} after {steps:,} steps: computed ({len(seeds)} seeds)")
+        else:
+            lines.append(f"{task} after {steps:,} steps: not kept in {folder} (python -m fml "
+                         f"shortfall --agent {agent} --env {task} --steps {steps} --seeds "
+                         f"{','.join(map(str, seeds))})")  # fmt: skip
+            continue
+        frames.append(df)
+    out = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=COLUMNS)
+    return out, "\n".join(lines)

@@ -1,0 +1,74 @@
+"""Why a trained agent falls short: the same agent evaluated with one part swapped."""
+
+import pandas as pd
+import pytest
+
+from fml.experiment.evaluation import SEED_OFFSET
+from fml.experiment.shortfall import CONDITIONS, shortfall, shortfall_runs, shortfall_table, swapped
+from fml.experiment.train import prepare, run
+from fml.settings import ConfigError
+
+SMALL = {"population": 8, "horizon": 5, "value": "fitted", "value_interval": 100}
+
+
+@pytest.fixture(scope="module")
+def trained():
+    spec = prepare("dfm", "CartPole-v1", 400, 2, SMALL, evaluate_at=[400], evaluate_episodes=2)
+    return run(spec)
+
+
+def test_as_trained_is_the_runs_own_evaluation(trained):
+    own = trained.evaluations
+    df = shortfall(trained.agent, "CartPole-v1", 2, 2 + SEED_OFFSET, ["as trained"])
+    assert list(df["return"]) == list(own["return"]) and list(df["length"]) == list(own["length"])
+
+
+def test_each_swap_changes_one_part_and_leaves_the_agent(trained):
+    from fml.models.simulator import SimulatorModel
+
+    agent = trained.agent
+    world = agent.eval_world
+    sim = swapped(agent, "true simulator", "CartPole-v1")
+    assert isinstance(sim.eval_world.inner, SimulatorModel)  # the value still scores its end
+    assert sim.eval_world.value is agent.value
+    big = swapped(agent, "planner x4", "CartPole-v1")
+    assert big.new_extra().config.population == 4 * agent.new_extra().config.population
+    assert big.eval_world is world
+    bare = swapped(agent, "without the value", "CartPole-v1")
+    assert bare.eval_world is agent.model
+    assert agent.eval_world is world and agent.new_extra().config.population == 8
+    # no simulator for LunarLander; no value to drop from an agent without one
+    assert swapped(agent, "true simulator", "LunarLander-v3") is None
+    plain = run(prepare("dfm", "CartPole-v1", 150, 0, {"population": 8, "horizon": 5})).agent
+    assert swapped(plain, "without the value", "CartPole-v1") is None
+    with pytest.raises(ConfigError, match="condition"):
+        swapped(agent, "oracle", "CartPole-v1")
+
+
+def test_the_true_simulator_plays_cartpole_where_the_unfitted_model_cannot():
+    # no model fitted yet (the agent acts at random); the same planner on the task itself
+    # balances the pole (~230 with 16 plans of 20 steps)
+    never = {
+        "population": 16,
+        "horizon": 20,
+        "refit_interval": 10**6,
+        "refit_on_episode_end": False,
+    }
+    df = shortfall_runs("CartPole-v1", "dfm", never, [0], 60,
+                        episodes=2, conditions=["as trained", "true simulator"])  # fmt: skip
+    t = shortfall_table(df).set_index("condition")
+    assert list(df.columns[:5]) == ["task", "agent", "seed", "step", "condition"]
+    assert t.loc["true simulator", "mean"] >= 100 > t.loc["as trained", "mean"]
+    assert t.loc["true simulator", "gain"] > 0 and t.loc["as trained", "gain"] == 0
+
+
+def test_bad_input_fails_before_training():
+    with pytest.raises(ConfigError, match="oracle"):
+        shortfall_runs("CartPole-v1", "dfm", {}, [0], 100, conditions=["oracle"])
+    with pytest.raises(ConfigError, match="planner"):
+        shortfall_runs("CartPole-v1", "random", {}, [0], 100)
+    with pytest.raises(ConfigError, match="horizn"):
+        shortfall_runs("CartPole-v1", "dfm", {"horizn": 3}, [0], 100)
+    assert set(CONDITIONS) >= {"as trained", "true simulator"}
+    assert isinstance(shortfall_table(pd.DataFrame(columns=["task", "step", "condition", "seed",
+                                                            "return"])), pd.DataFrame)  # fmt: skip
