@@ -117,3 +117,44 @@ def test_train_cli_writes_and_prints_evaluations(tmp_path, capsys):
     assert "evaluation at 100 steps: mean" in text and "evaluation at 200 steps" in text
     table = pd.read_csv(out / "evaluations.csv")
     assert table["step"].tolist() == [100, 100, 200, 200]
+
+
+def test_a_sweep_evaluates_swaps_beside_its_own_evaluations(tmp_path):
+    from fml.experiment.config import load_sweep
+    from fml.experiment.shortfall import shortfall
+    from fml.experiment.store import ResultsStore
+    from fml.experiment.sweep import sweep
+
+    small = {"population": 8, "horizon": 5}
+    plain = {"tasks": ["CartPole-v1"], "agents": {"dfm": small}, "seeds": [5], "steps": 300,
+             "store": str(tmp_path / "p"), "n_jobs": 1, "evaluate": {"at": [150, 300],
+                                                                     "episodes": 2}}  # fmt: skip
+    swaps = {**plain, "store": str(tmp_path / "s"),
+             "evaluate": {"at": [150, 300], "episodes": 2,
+                          "swaps": ["true simulator", "planner x4"], "swaps_at": [300]}}  # fmt: skip
+    (a,), (b,) = load_sweep(plain).runs, load_sweep(swaps).runs
+    assert a.run_id != b.run_id and "swaps" not in a.identity["evaluation"]
+    assert b.identity["evaluation"]["swaps_at"] == [300]
+    assert sweep(plain, progress=False).ok and sweep(swaps, progress=False).ok
+    pst, sst = ResultsStore(tmp_path / "p"), ResultsStore(tmp_path / "s")
+    # the run's training and its own evaluations are those of the run without swaps
+    cols = ["episode", "step", "length", "return"]
+    pd.testing.assert_frame_equal(pst.load()[cols], sst.load()[cols])
+    ev_cols = ["step", "episode", "return", "length"]
+    pd.testing.assert_frame_equal(pst.load_evaluations()[ev_cols], sst.load_evaluations()[ev_cols])
+    sw = sst.load_swaps()
+    assert set(sw["step"]) == {300} and sorted(set(sw["condition"])) == ["planner x4",
+                                                                        "true simulator"]  # fmt: skip
+    assert len(sw) == 4 and pst.load_swaps().empty
+    # the swaps are those of the agent trained for that many steps
+    alone = run(prepare("dfm", "CartPole-v1", 300, 5, small)).agent
+    want = shortfall(alone, "CartPole-v1", 2, 5 + SEED_OFFSET, ["true simulator", "planner x4"])
+    assert sw["return"].tolist() == want["return"].tolist()
+    # bad swaps fail before any compute, naming the key
+    for ev, match in [({"swaps": ["oracle"]}, "swaps"), ({"swaps": "planner x4"}, "swaps"),
+                      ({"swaps": ["planner x4"], "swaps_at": [200]}, "swaps_at"),
+                      ({"swaps_at": [300]}, "swaps_at")]:  # fmt: skip
+        with pytest.raises(ConfigError, match=match):
+            load_sweep({**plain, "evaluate": {"at": [150, 300], **ev}})
+    with pytest.raises(ConfigError, match="forward-model"):
+        load_sweep({**swaps, "agents": {"random": {}}})

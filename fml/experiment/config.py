@@ -49,7 +49,8 @@ SWEEP_KEYS = {
     "scheduler": "Dask scheduler address, e.g. tcp://host:8786",
     "skip_incompatible": "true/false: skip agent-task pairs whose action spaces differ",
     "checkpoint_every": "steps (e.g. 10000), a wall time (5m, 300s) or 0 for none",
-    "evaluate": "mapping {at: [steps...], episodes: N}: deterministic evaluations during training",
+    "evaluate": "mapping {at: [steps...], episodes: N, swaps: [conditions...], swaps_at: [steps...]}:"
+    " deterministic evaluations during training (swaps: fml.experiment.shortfall's, DFM agents)",
 }
 REQUIRED_KEYS = ("tasks", "agents", "seeds", "steps")
 
@@ -206,11 +207,14 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
         ev = data["evaluate"]
         if not isinstance(ev, Mapping):
             raise _err(where, "evaluate", f"expected {SWEEP_KEYS['evaluate']}, got {ev!r}")
-        extra = set(ev) - {"at", "episodes"}
+        keys = ["at", "episodes", "swaps", "swaps_at"]
+        extra = set(ev) - set(keys)
         if extra:
-            raise unknown_key_error(sorted(extra)[0], ["at", "episodes"], f"{where}: evaluate")
+            raise unknown_key_error(sorted(extra)[0], keys, f"{where}: evaluate")
         try:
-            evaluation = check_evaluation(ev.get("at"), ev.get("episodes", 10), steps)
+            evaluation = check_evaluation(ev.get("at"), ev.get("episodes", 10), steps,
+                                          swaps=ev.get("swaps", ()),
+                                          swaps_at=ev.get("swaps_at", ()))  # fmt: skip
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc}") from None
     skip = data.get("skip_incompatible", True)
@@ -268,6 +272,10 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
                         )
                     skipped.append(f"{name} with planner {planner} on {t} ({kinds[t]} actions)")
                     continue
+                if evaluation is not None and evaluation.swaps and not hasattr(
+                        task_config, "planner_config"):  # fmt: skip
+                    raise _err(where, "evaluate.swaps", f"agent {name!r} does not plan on a "
+                               "model: only forward-model agents (dfm, dfm_plus) can be swapped")  # fmt: skip
                 ident = run_identity(t, name, task_config, steps, evaluation)
                 for s in seeds_by_agent.get(name, seeds_by_agent["default"]):
                     runs.append(RunRequest(t, name, dict(params), as_dict(task_config), s, steps,

@@ -14,6 +14,13 @@ SEED_OFFSET`` at every ``N``, so that the evaluations of one run share their sta
 
 An evaluation plan is part of a run's identity (a run with evaluations is another result than
 one without; none leaves the identity as it was).
+
+``swaps`` (forward-model agents): at each of ``swaps_at`` (default: every point) the same
+evaluation episodes are also played by the agent with one part swapped
+(:mod:`fml.experiment.shortfall`: the true simulator for the learned model, 4x the plans, no
+value), so a long run says *why* its evaluation return is what it is without being trained
+again. They are read only: the run's training and its own evaluations are unchanged. Their rows
+carry a ``condition`` (:data:`SWAP_COLUMNS`; the store keeps them as the run's ``swaps``).
 """
 
 from __future__ import annotations
@@ -33,6 +40,8 @@ SEED_OFFSET = 1_000_000
 
 COLUMNS = ["task", "agent", "seed", "step", "episode", "return", "length"]
 """Columns of an evaluation table: one row per evaluation episode."""
+SWAP_COLUMNS = ["task", "agent", "seed", "step", "condition", "episode", "return", "length"]
+"""Columns of a swaps table (``Evaluation.swaps``): one row per condition and episode."""
 
 
 @dataclass(frozen=True)
@@ -43,13 +52,28 @@ class Evaluation:
     """Training steps after which to evaluate (sorted, distinct, each within the budget)."""
     episodes: int = 10
     """Deterministic episodes per evaluation."""
+    swaps: tuple[str, ...] = ()
+    """Conditions of :mod:`fml.experiment.shortfall` also evaluated (forward-model agents)."""
+    swaps_at: tuple[int, ...] = ()
+    """The points where the swaps are evaluated (a subset of ``at``; empty: every point)."""
 
     def payload(self) -> dict[str, Any]:
-        """What enters the run's identity."""
-        return {"at": list(self.at), "episodes": self.episodes}
+        """What enters the run's identity (the swaps only where there are some)."""
+        out: dict[str, Any] = {"at": list(self.at), "episodes": self.episodes}
+        if self.swaps:
+            out["swaps"] = list(self.swaps)
+            out["swaps_at"] = list(self.swaps_at or self.at)
+        return out
+
+    def swaps_due(self, step: int) -> bool:
+        """Whether the swaps are evaluated at ``step``."""
+        return bool(self.swaps) and step in (self.swaps_at or self.at)
 
 
-def check_evaluation(at: Any, episodes: Any, steps: int, key: str = "evaluate") -> Evaluation:
+def check_evaluation(
+    at: Any, episodes: Any, steps: int, key: str = "evaluate", swaps: Any = (),
+    swaps_at: Any = (),
+) -> Evaluation:  # fmt: skip
     """A validated :class:`Evaluation`, or a :class:`ConfigError` naming ``key``."""
 
     def is_int(v: Any) -> bool:
@@ -66,7 +90,25 @@ def check_evaluation(at: Any, episodes: Any, steps: int, key: str = "evaluate") 
         raise ConfigError(f"{key}.at must be increasing without repeats, got {points!r}")
     if not is_int(episodes) or episodes < 1:
         raise ConfigError(f"{key}.episodes must be a positive integer, got {episodes!r}")
-    return Evaluation(tuple(int(n) for n in points), int(episodes))
+    from fml.experiment.shortfall import CONDITIONS
+
+    known = [c for c in CONDITIONS if c != "as trained"]
+    if isinstance(swaps, str) or not isinstance(swaps, Iterable):
+        raise ConfigError(f"{key}.swaps must be a list of conditions out of {known}, got {swaps!r}")
+    swaps = list(swaps)
+    bad = [c for c in swaps if c not in known]
+    if bad or len(set(swaps)) != len(swaps):
+        raise ConfigError(f"{key}.swaps: {bad or swaps} — expected distinct conditions out of "
+                          f"{known}")  # fmt: skip
+    if isinstance(swaps_at, int | str) or not isinstance(swaps_at, Iterable):
+        raise ConfigError(f"{key}.swaps_at must be a list of the points in {key}.at, got "
+                          f"{swaps_at!r}")  # fmt: skip
+    swaps_at = list(swaps_at)
+    if any(n not in points for n in swaps_at) or (swaps_at and not swaps):
+        raise ConfigError(f"{key}.swaps_at must list points of {key}.at {points} (and needs "
+                          f"{key}.swaps), got {swaps_at!r}")  # fmt: skip
+    return Evaluation(tuple(int(n) for n in points), int(episodes), tuple(swaps),
+                      tuple(int(n) for n in sorted(set(swaps_at))))  # fmt: skip
 
 
 class Evaluator:
@@ -82,7 +124,9 @@ class Evaluator:
         self.agent: Any = None
         """The agent to evaluate (set by the run; replaced when it resumes from a checkpoint)."""
         self.seconds = 0.0
-        """Wall seconds spent evaluating (in this process)."""
+        """Wall seconds spent evaluating (in this process), the swaps included."""
+        self.swap_seconds = 0.0
+        """Of which on the swaps."""
 
     def _evaluate(self, step: int, rows: list[dict[str, Any]]) -> None:
         from fml.experiment.saved import evaluate
@@ -93,9 +137,20 @@ class Evaluator:
         for r in table.to_dict("records"):
             rows.append({"task": self.task, "agent": self.agent_name, "seed": self.seed,
                          "step": step, **r})  # fmt: skip
+        if self.plan.swaps_due(step):
+            from fml.experiment.shortfall import shortfall
+
+            t0 = time.perf_counter()
+            swapped = shortfall(self.agent, self.task, self.plan.episodes,
+                                self.seed + SEED_OFFSET, self.plan.swaps)  # fmt: skip
+            self.swap_seconds += time.perf_counter() - t0
+            self.seconds += time.perf_counter() - t0
+            for r in swapped.to_dict("records"):
+                rows.append({"task": self.task, "agent": self.agent_name, "seed": self.seed,
+                             "step": step, **r})  # fmt: skip
 
     def due(self, steps: int, rows: list[dict[str, Any]]) -> bool:
-        done = {r["step"] for r in rows}
+        done = {r["step"] for r in rows if "condition" not in r}
         return steps in self.plan.at and steps not in done
 
     def before_step(self, steps: int, rows: list[dict[str, Any]]) -> None:
@@ -109,6 +164,14 @@ class Evaluator:
 
     @staticmethod
     def table(rows: list[dict[str, Any]]) -> pd.DataFrame:
-        df = pd.DataFrame(rows, columns=COLUMNS)
+        """The run's own evaluation episodes (:data:`COLUMNS`)."""
+        df = pd.DataFrame([r for r in rows if "condition" not in r], columns=COLUMNS)
+        return df.astype({"seed": "int64", "step": "int64", "episode": "int64",
+                          "length": "int64", "return": float})  # fmt: skip
+
+    @staticmethod
+    def swap_table(rows: list[dict[str, Any]]) -> pd.DataFrame:
+        """The swaps' episodes (:data:`SWAP_COLUMNS`)."""
+        df = pd.DataFrame([r for r in rows if "condition" in r], columns=SWAP_COLUMNS)
         return df.astype({"seed": "int64", "step": "int64", "episode": "int64",
                           "length": "int64", "return": float})  # fmt: skip

@@ -88,6 +88,8 @@ def shortfall(
         df = evaluate(a, task, episodes, seed)
         df.insert(0, "condition", cond)
         frames.append(df)
+    if not frames:
+        return pd.DataFrame(columns=["condition", "episode", "return", "length"])
     return pd.concat(frames, ignore_index=True)
 
 

@@ -284,6 +284,22 @@ class ResultsStore:
             return empty_episodes(["config_hash", "run_id", "git_commit"])
         return pd.concat(tables, ignore_index=True)
 
+    def load_swaps(self, run_ids: list[str] | None = None) -> pd.DataFrame:
+        """The swapped evaluations (``evaluate.swaps``: :mod:`fml.experiment.shortfall`) of every
+        successful run that has them, one table (:data:`fml.experiment.evaluation.SWAP_COLUMNS`
+        plus ``run_id``); kept in each run's metadata (``swaps``)."""
+        from fml.experiment.evaluation import SWAP_COLUMNS, Evaluator
+
+        tables = []
+        for p, meta in self._ok_runs(run_ids):
+            if meta.get("swaps"):
+                df = Evaluator.swap_table(meta["swaps"])
+                df["run_id"] = p.stem
+                tables.append(df)
+        if not tables:
+            return pd.DataFrame(columns=SWAP_COLUMNS + ["run_id"])
+        return pd.concat(tables, ignore_index=True)
+
     def load_evaluations(self, run_ids: list[str] | None = None) -> pd.DataFrame:
         """The evaluation episodes of every successful run that has them, one tidy table
         (:data:`fml.experiment.evaluation.COLUMNS` plus ``run_id``); kept in each run's

@@ -82,7 +82,9 @@ def execute(
         ev = req.evaluation
         spec = prepare(req.agent, req.task, req.steps, req.seed, req.params,
                        evaluate_at=None if ev is None else list(ev.at),
-                       evaluate_episodes=10 if ev is None else ev.episodes)  # fmt: skip
+                       evaluate_episodes=10 if ev is None else ev.episodes,
+                       evaluate_swaps=() if ev is None else ev.swaps,
+                       evaluate_swaps_at=() if ev is None else ev.swaps_at)  # fmt: skip
         result = run(spec, checkpointing=control.for_run(req.run_id) if control else None)
     except checkpoint.RunInterrupted as exc:
         meta.update(status="interrupted", step=exc.step, checkpoint=str(exc.path),
@@ -95,6 +97,8 @@ def execute(
         return meta, empty_episodes()
     if result.evaluations is not None:
         meta["evaluations"] = result.evaluations.to_dict("records")
+    if result.swaps is not None:
+        meta["swaps"] = result.swaps.to_dict("records")
     meta.update(status="ok", wall_seconds=result.wall_seconds, timings=result.timings,
                 episodes=len(result.episodes), created=time.strftime("%Y-%m-%dT%H:%M:%S%z"))  # fmt: skip
     return meta, result.episodes

@@ -111,6 +111,9 @@ class RunResult:
     trajectories: list = field(default_factory=list)
     evaluations: pd.DataFrame | None = None
     """With ``spec.evaluation``: one row per evaluation episode (:data:`evaluation.COLUMNS`)."""
+    swaps: pd.DataFrame | None = None
+    """With ``spec.evaluation.swaps``: one row per condition and episode
+    (:data:`evaluation.SWAP_COLUMNS`)."""
 
 
 def check_steps(steps: Any, key: str = "steps") -> int:
@@ -131,14 +134,18 @@ def check_seed(seed: Any, key: str = "seed") -> int:
 
 def prepare(
     agent: str, task: str, steps: int, seed: int, params: Mapping[str, Any] | None = None,
-    evaluate_at: Any = None, evaluate_episodes: Any = 10,
+    evaluate_at: Any = None, evaluate_episodes: Any = 10, evaluate_swaps: Any = (),
+    evaluate_swaps_at: Any = (),
 ) -> RunSpec:  # fmt: skip
     """Validate everything about a run before any compute; raise naming the bad value.
-    ``evaluate_at`` (steps) and ``evaluate_episodes``: evaluations during training."""
+    ``evaluate_at`` (steps) and ``evaluate_episodes``: evaluations during training;
+    ``evaluate_swaps`` and ``evaluate_swaps_at``: the swapped ones beside them
+    (:mod:`fml.experiment.evaluation`)."""
     steps = check_steps(steps)
     evaluation = None
     if evaluate_at is not None:
-        evaluation = check_evaluation(evaluate_at, evaluate_episodes, steps)
+        evaluation = check_evaluation(evaluate_at, evaluate_episodes, steps,
+                                      swaps=evaluate_swaps, swaps_at=evaluate_swaps_at)  # fmt: skip
     seed = check_seed(seed)
     entry = AGENTS.get(agent)
     env_id = check_task(task)
@@ -151,6 +158,9 @@ def prepare(
             entry.meta["check"](config, env)
     finally:
         env.close()
+    if evaluation is not None and evaluation.swaps and not hasattr(config, "planner_config"):
+        raise ConfigError(f"evaluate swaps: agent {agent!r} does not plan on a model (only "
+                          "forward-model agents, dfm and dfm_plus, can be swapped)")  # fmt: skip
     return RunSpec(task=env_id, agent=agent, steps=steps, seed=seed, config=config,
                    evaluation=evaluation)  # fmt: skip
 
@@ -281,6 +291,8 @@ def run(
     timings.update(getattr(agent, "timings", dict)())
     if evaluator is not None:
         timings["evaluate"] = evaluator.seconds
+        if evaluator.swap_seconds:
+            timings["evaluate_swaps"] = evaluator.swap_seconds
     if ck is not None:
         timings["checkpoint"] = ck.write_seconds
         timings["checkpoints"] = float(len(ck.written))
@@ -290,6 +302,8 @@ def run(
     result = RunResult(spec=spec, episodes=table, wall_seconds=wall, timings=timings, agent=agent)
     if evaluator is not None:
         result.evaluations = Evaluator.table(recorder.evaluations)
+        if spec.evaluation is not None and spec.evaluation.swaps:
+            result.swaps = Evaluator.swap_table(recorder.evaluations)
     if keep_agent:
         assert traj is not None
         result.trajectories = traj.trajectories

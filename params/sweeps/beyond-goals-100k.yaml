@@ -20,4 +20,11 @@ agents:
 seeds: [0, 1, 2, 3, 4]
 steps: 100000
 store: results/beyond
-evaluate: {at: [20000, 50000, 100000], episodes: 10}
+# at 100k the same evaluation episodes are also played by the agent with the true simulator in
+# place of its model (not LunarLander: it cannot be set to a state), with 4x the plans, and
+# without the value: why the goal is or is not reached (fml.experiment.shortfall)
+evaluate:
+  at: [20000, 50000, 100000]
+  episodes: 10
+  swaps: [true simulator, planner x4, without the value]
+  swaps_at: [100000]
