@@ -102,8 +102,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
         except ValueError:
             raise ConfigError(f"--evaluate-at: expected steps like 5000,10000, got "
                               f"{args.evaluate_at!r}") from None  # fmt: skip
+    swaps = [x.strip() for x in (args.evaluate_swaps or "").split(",") if x.strip()]
+    if swaps and at is None:
+        raise ConfigError("--evaluate-swaps needs --evaluate-at (the points it is evaluated at)")
     spec = prepare(args.agent, args.env, args.steps, args.seed, params, evaluate_at=at,
-                   evaluate_episodes=args.evaluate_episodes)  # fmt: skip
+                   evaluate_episodes=args.evaluate_episodes, evaluate_swaps=swaps)  # fmt: skip
     out = Path(args.out)
     policy = train_checkpointing(out, args.checkpoint_every, args.resume)
     try:
@@ -116,6 +119,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     result.episodes.to_csv(out / "episodes.csv", index=False)
     if result.evaluations is not None:
         result.evaluations.to_csv(out / "evaluations.csv", index=False)
+    if result.swaps is not None:
+        result.swaps.to_csv(out / "swaps.csv", index=False)
     meta = {
         **spec.as_dict(),
         "params": params,
@@ -143,6 +148,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
         for step, g in result.evaluations.groupby("step"):
             print(f"evaluation at {step} steps: mean {g['return'].mean():.2f} over {len(g)} "
                   f"deterministic episodes")  # fmt: skip
+    if result.swaps is not None:
+        for (step, cond), g in result.swaps.groupby(["step", "condition"], sort=False):
+            print(f"  at {step} steps, {cond}: mean {g['return'].mean():.2f}")
     return 0
 
 
@@ -328,6 +336,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--evaluate-at", metavar="N,N,...",
                    help="also play deterministic evaluation episodes after these training steps "
                         "(written to --out/evaluations.csv)")  # fmt: skip
+    t.add_argument("--evaluate-swaps", metavar="CONDITION,...",
+                   help="DFM agents: at every --evaluate-at point also evaluate the agent with "
+                        "'true simulator', 'planner x4', 'without the value' (swaps.csv)")  # fmt: skip
     t.add_argument("--evaluate-episodes", type=int, default=10,
                    help="episodes per evaluation (default 10)")  # fmt: skip
     t.add_argument(

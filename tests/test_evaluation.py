@@ -158,3 +158,18 @@ def test_a_sweep_evaluates_swaps_beside_its_own_evaluations(tmp_path):
             load_sweep({**plain, "evaluate": {"at": [150, 300], **ev}})
     with pytest.raises(ConfigError, match="forward-model"):
         load_sweep({**swaps, "agents": {"random": {}}})
+
+
+def test_train_cli_writes_swaps_and_refuses_them_without_points(tmp_path, capsys):
+    from fml.cli import main
+
+    out = tmp_path / "run"
+    base = ["train", "--env", "CartPole-v1", "--agent", "dfm", "--steps", "200", "--quiet",
+            "--set", "population=8", "--set", "horizon=5", "--out", str(out)]  # fmt: skip
+    assert main([*base, "--evaluate-at", "200", "--evaluate-episodes", "2",
+                 "--evaluate-swaps", "true simulator,planner x4"]) == 0  # fmt: skip
+    assert "at 200 steps, planner x4: mean" in capsys.readouterr().out
+    sw = pd.read_csv(out / "swaps.csv")
+    assert sw["condition"].tolist() == ["true simulator"] * 2 + ["planner x4"] * 2
+    assert main([*base, "--evaluate-swaps", "planner x4"]) == 2
+    assert "--evaluate-at" in capsys.readouterr().err
