@@ -338,7 +338,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "(written to --out/evaluations.csv)")  # fmt: skip
     t.add_argument("--evaluate-swaps", metavar="CONDITION,...",
                    help="DFM agents: at every --evaluate-at point also evaluate the agent with "
-                        "'true simulator', 'planner x4', 'without the value' (swaps.csv)")  # fmt: skip
+                        "'true simulator', 'planner x4', 'true simulator + planner x4', 'without the "
+                        "value' (swaps.csv)")  # fmt: skip
     t.add_argument("--evaluate-episodes", type=int, default=10,
                    help="episodes per evaluation (default 10)")  # fmt: skip
     t.add_argument(

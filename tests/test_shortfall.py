@@ -34,6 +34,9 @@ def test_each_swap_changes_one_part_and_leaves_the_agent(trained):
     big = swapped(agent, "planner x4", "CartPole-v1")
     assert big.new_extra().config.population == 4 * agent.new_extra().config.population
     assert big.eval_world is world
+    both = swapped(agent, "true simulator + planner x4", "CartPole-v1")
+    assert isinstance(both.eval_world.inner, SimulatorModel)
+    assert both.new_extra().config.population == 32
     bare = swapped(agent, "without the value", "CartPole-v1")
     assert bare.eval_world is agent.model
     assert agent.eval_world is world and agent.new_extra().config.population == 8

@@ -12,10 +12,12 @@ with one part swapped (:data:`CONDITIONS`):
   disagreement shaping (pessimism, adaptive horizon) is dropped, a simulator has no ensemble;
 - ``planner x4``: the learned model, with four times the planner's population (the same
   horizon and iterations: four times the model steps per decision);
+- ``true simulator + planner x4``: both (what the planner's search leaves on the true dynamics);
 - ``without the value``: the learned model without the value (agents that have one).
 
 The gap from ``as trained`` to ``true simulator`` is what the model costs, to ``planner x4``
-what more search would buy. Tasks whose state cannot be set from an observation (LunarLander)
+what more search would buy on the model, and ``true simulator + planner x4`` how far the planner
+is from the task's best on the true dynamics. Tasks whose state cannot be set from an observation (LunarLander)
 have no ``true simulator`` row.
 """
 
@@ -31,7 +33,10 @@ import pandas as pd
 
 from fml.settings import ConfigError
 
-CONDITIONS = ("as trained", "true simulator", "planner x4", "without the value")
+CONDITIONS = (
+    "as trained", "true simulator", "planner x4", "true simulator + planner x4",
+    "without the value",
+)  # fmt: skip
 """The swaps, in the order reported (module docstring)."""
 
 COLUMNS = ["task", "agent", "seed", "step", "condition", "episode", "return", "length"]
@@ -51,18 +56,18 @@ def swapped(agent: Any, condition: str, task: str) -> Any | None:
     c = agent.config
     a = copy.copy(agent)
     discount = float(c.planner_config.discount)
-    if condition == "true simulator":
+    if condition in ("true simulator", "true simulator + planner x4"):
         if task not in SETTERS:
             return None
         sim = SimulatorModel(task)
         a.eval_world = sim if agent.value is None else ShapedModel(
             sim, Shaping(), None, agent.value, discount)  # fmt: skip
-    elif condition == "planner x4":
+    if condition in ("planner x4", "true simulator + planner x4"):
         pc = c.planner_config
         bigger = dataclasses.replace(pc, population=4 * int(pc.population))
         entry = PLANNERS.get(c.planner)
         a.new_extra = lambda: entry.factory(agent.spec, bigger)
-    elif condition == "without the value":
+    if condition == "without the value":
         if agent.value is None:
             return None
         shaping = c.shaping(False)

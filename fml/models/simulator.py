@@ -19,17 +19,20 @@ CartPole, the Pendulum and the Acrobots are also stepped **batched**: all plans 
 numpy, the same arithmetic as gymnasium's ``step`` in the same order and types (a numpy
 scalar's ``x**2`` is the C library's ``pow(x, 2)``, which is not always ``x * x`` nor, on CPUs
 with AVX-512, numpy's array ``np.power``: the batched code squares element by element as numpy
-scalars, :func:`_pow2`), so the rollouts equal the per-plan ones bit for bit
+scalars, :func:`_pow2`, and rebuilds angles with the C library's ``atan2``), so the rollouts equal the per-plan ones bit for bit
 (``tests/test_simulator.py``) in a tenth to a seventeenth of the time
 (``benchmarks/simulator_speed.py``). Other tasks (Swimmer) step plan by plan.
 """
 
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
 import numpy as np
 
 from fml.envs import ACROBOT_HEIGHT_ID, AcrobotHeightEnv, resolve
+from fml.numerics import atan2
 from fml.types import ActionSpec, History, Rollout
 
 
@@ -44,12 +47,12 @@ def _classic(env, obs):
 
 
 def _pendulum(env, obs):
-    env.state = np.array([np.arctan2(obs[1], obs[0]), obs[2]], dtype=np.float64)
+    env.state = np.array([math.atan2(obs[1], obs[0]), obs[2]], dtype=np.float64)
 
 
 def _acrobot(env, obs):
     env.state = np.array(
-        [np.arctan2(obs[1], obs[0]), np.arctan2(obs[3], obs[2]), obs[4], obs[5]], dtype=np.float64
+        [math.atan2(obs[1], obs[0]), math.atan2(obs[3], obs[2]), obs[4], obs[5]], dtype=np.float64
     )
 
 
@@ -85,7 +88,7 @@ def _pow2(x: np.ndarray) -> np.ndarray:
 def _pendulum_batch(env, obs: np.ndarray, actions: np.ndarray) -> Rollout:
     """gymnasium's ``PendulumEnv.step`` for ``obs (pop, 3)`` over ``actions (pop, H, 1)``."""
     pop, H, _ = actions.shape
-    th = np.arctan2(obs[:, 1], obs[:, 0])
+    th = atan2(obs[:, 1], obs[:, 0])
     thdot = obs[:, 2].astype(np.float64)
     g, m, length, dt = env.g, env.m, env.l, env.dt
     lo, hi = np.float32(-env.max_torque), np.float32(env.max_torque)
@@ -172,7 +175,7 @@ def _acrobot_batch(env, obs: np.ndarray, actions: np.ndarray) -> Rollout:
     pop, H, _ = actions.shape
     e = env
     height = isinstance(e, AcrobotHeightEnv)
-    y = [np.arctan2(obs[:, 1], obs[:, 0]), np.arctan2(obs[:, 3], obs[:, 2]),
+    y = [atan2(obs[:, 1], obs[:, 0]), atan2(obs[:, 3], obs[:, 2]),
          obs[:, 4].astype(np.float64), obs[:, 5].astype(np.float64)]  # fmt: skip
     torques = np.asarray(e.AVAIL_TORQUE, dtype=np.float64)
     states = np.empty((pop, H, 6))

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from fml.numerics import powers
 from fml.registry import Registry
 from fml.types import ActionSpec, ForwardModel, History, Rollout
 
@@ -19,7 +20,7 @@ PLANNERS: Registry = Registry("planner")
 
 def discounted_scores(rewards: np.ndarray, discount: float) -> np.ndarray:
     """``sum_h discount**h * rewards[:, h]`` per plan, ``(pop,)``; NaN or inf scores are -inf."""
-    weights = discount ** np.arange(rewards.shape[1])
+    weights = powers(discount, rewards.shape[1])  # the same bits on every CPU (fml.numerics)
     with np.errstate(invalid="ignore", over="ignore"):
         scores = rewards @ weights
     scores[~np.isfinite(scores)] = -np.inf

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fml.numerics import power
 from fml.planners.base import best_of, check_common, evaluate, population_for, shifted
 from fml.types import ActionSpec, ForwardModel, History, Plan
 
@@ -73,7 +74,7 @@ def coloured_noise(rng: np.random.Generator, beta: float, shape: tuple[int, ...]
         return rng.standard_normal(shape)
     freqs = np.fft.rfftfreq(n)
     freqs[0] = freqs[1]  # no infinite power at f = 0
-    scale = freqs ** (-beta / 2.0)
+    scale = power(freqs, -beta / 2.0)  # the same bits on every CPU (fml.numerics)
     spec = (rng.standard_normal(shape[:-1] + (freqs.size,))
             + 1j * rng.standard_normal(shape[:-1] + (freqs.size,))) * scale  # fmt: skip
     x = np.fft.irfft(spec, n=n, axis=-1)

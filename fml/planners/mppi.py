@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fml.numerics import exp
 from fml.planners.base import check_common, evaluate, population_for, shifted
 from fml.types import ActionSpec, ForwardModel, History, Plan
 
@@ -85,7 +86,7 @@ class MPPI:
                 z = np.where(
                     finite, (scores - scores[finite].max()) / (c.temperature * spread), -np.inf
                 )
-                w = np.exp(z)
+                w = exp(z)  # the same bits on every CPU (fml.numerics)
                 w /= w.sum()
                 self.mean = np.clip(np.tensordot(w, plans, axes=1), s.low, s.high)
                 score = float(w[finite] @ scores[finite])
