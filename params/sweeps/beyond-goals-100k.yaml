@@ -9,7 +9,7 @@
 # (with the preset's fixed schedule 1.1x and 2.0x). Not started before the preset's halves are
 # re-chosen on all their tasks (docs/beyond-the-paper.md "Re-choosing the preset on all its
 # tasks"): the runs are the preset as it is then.
-#   STORE=results/beyond bash tools/paper_sweep.sh beyond-v3 params/sweeps/beyond-goals-100k.yaml \
+#   STORE=results/beyond bash tools/paper_sweep.sh beyond-v4 params/sweeps/beyond-goals-100k.yaml \
 #     1 HH:MM --partial --tasks fml/AcrobotHeight-v1
 # The faithful agent is not run again here: its 100k runs on the same seeds are the paper sweep's
 # (results/paper, Table II's training return; they have no evaluation episodes).
