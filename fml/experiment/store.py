@@ -290,15 +290,7 @@ class ResultsStore:
         plus ``run_id``); kept in each run's metadata (``swaps``)."""
         from fml.experiment.evaluation import SWAP_COLUMNS, Evaluator
 
-        tables = []
-        for p, meta in self._ok_runs(run_ids):
-            if meta.get("swaps"):
-                df = Evaluator.swap_table(meta["swaps"])
-                df["run_id"] = p.stem
-                tables.append(df)
-        if not tables:
-            return pd.DataFrame(columns=SWAP_COLUMNS + ["run_id"])
-        return pd.concat(tables, ignore_index=True)
+        return self._meta_rows("swaps", Evaluator.swap_table, SWAP_COLUMNS, run_ids)
 
     def load_evaluations(self, run_ids: list[str] | None = None) -> pd.DataFrame:
         """The evaluation episodes of every successful run that has them, one tidy table
@@ -306,14 +298,20 @@ class ResultsStore:
         metadata (``evaluations``)."""
         from fml.experiment.evaluation import COLUMNS, Evaluator
 
+        return self._meta_rows("evaluations", Evaluator.table, COLUMNS, run_ids)
+
+    def _meta_rows(self, key: str, table: Any, columns: list[str],
+                   run_ids: list[str] | None) -> pd.DataFrame:  # fmt: skip
+        """The rows kept under ``key`` in the successful runs' metadata, as one table
+        (``table(rows)`` per run, plus ``run_id``; ``columns`` when there are none)."""
         tables = []
         for p, meta in self._ok_runs(run_ids):
-            if meta.get("evaluations"):
-                df = Evaluator.table(meta["evaluations"])
+            if meta.get(key):
+                df = table(meta[key])
                 df["run_id"] = p.stem
                 tables.append(df)
         if not tables:
-            return pd.DataFrame(columns=COLUMNS + ["run_id"])
+            return pd.DataFrame(columns=columns + ["run_id"])
         return pd.concat(tables, ignore_index=True)
 
 
