@@ -13,6 +13,7 @@ small (a horizon's weights, a population's), so the loop costs nothing measurabl
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -37,8 +38,8 @@ def power(x: np.ndarray, exponent: float) -> np.ndarray:
     ones, square root, copy, square), the C library's ``pow`` element by element otherwise."""
     a = np.asarray(x, dtype=np.float64)
     e = float(exponent)
-    shortcuts = {-1.0: np.reciprocal, 0.0: np.ones_like, 0.5: np.sqrt, 1.0: np.copy,
-                 2.0: np.square}  # fmt: skip
+    shortcuts: dict[float, Callable[[np.ndarray], np.ndarray]] = {
+        -1.0: np.reciprocal, 0.0: np.ones_like, 0.5: np.sqrt, 1.0: np.copy, 2.0: np.square}  # fmt: skip
     if e in shortcuts:
         return shortcuts[e](a)
     return np.array([math.pow(v, e) for v in a.ravel().tolist()], dtype=np.float64).reshape(
