@@ -175,7 +175,8 @@ def _cmd_shortfall(args: argparse.Namespace) -> int:
         seeds = [int(x) for x in args.seeds.split(",") if x.strip()]
     except ValueError:
         raise ConfigError(f"--seeds: expected seeds like 0,1,2, got {args.seeds!r}") from None
-    conditions = args.conditions.split(",") if args.conditions else list(CONDITIONS)
+    conditions = ([c.strip() for c in args.conditions.split(",") if c.strip()]
+                  if args.conditions else list(CONDITIONS))  # fmt: skip
     runs, summary = shortfall_study(args.agent, params, {args.env: args.steps}, seeds,
                                     args.episodes, conditions, args.folder,
                                     progress=not args.quiet)  # fmt: skip

@@ -90,16 +90,9 @@ def check_evaluation(
         raise ConfigError(f"{key}.at must be increasing without repeats, got {points!r}")
     if not is_int(episodes) or episodes < 1:
         raise ConfigError(f"{key}.episodes must be a positive integer, got {episodes!r}")
-    from fml.experiment.shortfall import CONDITIONS
+    from fml.experiment.shortfall import check_conditions
 
-    known = [c for c in CONDITIONS if c != "as trained"]
-    if isinstance(swaps, str) or not isinstance(swaps, Iterable):
-        raise ConfigError(f"{key}.swaps must be a list of conditions out of {known}, got {swaps!r}")
-    swaps = list(swaps)
-    bad = [c for c in swaps if c not in known]
-    if bad or len(set(swaps)) != len(swaps):
-        raise ConfigError(f"{key}.swaps: {bad or swaps} — expected distinct conditions out of "
-                          f"{known}")  # fmt: skip
+    swaps = check_conditions(swaps, f"{key}.swaps", swaps_only=True)
     if isinstance(swaps_at, int | str) or not isinstance(swaps_at, Iterable):
         raise ConfigError(f"{key}.swaps_at must be a list of the points in {key}.at, got "
                           f"{swaps_at!r}")  # fmt: skip
@@ -107,7 +100,7 @@ def check_evaluation(
     if any(n not in points for n in swaps_at) or (swaps_at and not swaps):
         raise ConfigError(f"{key}.swaps_at must list points of {key}.at {points} (and needs "
                           f"{key}.swaps), got {swaps_at!r}")  # fmt: skip
-    return Evaluation(tuple(int(n) for n in points), int(episodes), tuple(swaps),
+    return Evaluation(tuple(int(n) for n in points), int(episodes), swaps,
                       tuple(int(n) for n in sorted(set(swaps_at))))  # fmt: skip
 
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -41,6 +41,22 @@ CONDITIONS = (
 
 COLUMNS = ["task", "agent", "seed", "step", "condition", "episode", "return", "length"]
 """Columns of :func:`shortfall_runs`' table: one row per evaluation episode."""
+
+
+def check_conditions(conditions: Any, key: str = "conditions", swaps_only: bool = False
+                     ) -> tuple[str, ...]:  # fmt: skip
+    """``conditions`` as a tuple of distinct names of :data:`CONDITIONS` (``swaps_only``: without
+    ``as trained``, which a run's own evaluation already is), or a :class:`ConfigError` naming
+    ``key`` and the known names."""
+    known = [c for c in CONDITIONS if not (swaps_only and c == "as trained")]
+    if isinstance(conditions, str) or not isinstance(conditions, Iterable):
+        raise ConfigError(f"{key} must be a list of conditions out of {known}, got {conditions!r}")
+    out = tuple(conditions)
+    bad = [c for c in out if c not in known]
+    if bad or len(set(out)) != len(out):
+        raise ConfigError(f"{key}: {bad or list(out)} — expected distinct conditions out of "
+                          f"{known}")  # fmt: skip
+    return out
 
 
 def swapped(agent: Any, condition: str, task: str) -> Any | None:
@@ -110,9 +126,7 @@ def shortfall_runs(
     from fml.experiment.evaluation import SEED_OFFSET
     from fml.experiment.train import check_steps, prepare, run
 
-    unknown = [c for c in conditions if c not in CONDITIONS]
-    if unknown:
-        raise ConfigError(f"unknown conditions {unknown}; known: {list(CONDITIONS)}")
+    conditions = check_conditions(conditions)
     check_steps(episodes, "episodes")
     specs = [prepare(agent, task, steps, s, params) for s in seeds]
     if not hasattr(specs[0].config, "planner_config"):
@@ -164,9 +178,7 @@ def shortfall_study(
     from fml.analysis.tables import load_frame, save_frame
     from fml.experiment.train import prepare
 
-    unknown = [c for c in conditions if c not in CONDITIONS]
-    if unknown:
-        raise ConfigError(f"unknown conditions {unknown}; known: {list(CONDITIONS)}")
+    conditions = check_conditions(conditions)
     for task, steps in tasks.items():  # every task's settings fail before any training
         prepare(agent, task, steps, 0, params)
     frames, lines = [], []
