@@ -37,20 +37,9 @@ import pandas as pd
 
 from fml.agents import make_agent
 from fml.envs import make_env
-from fml.experiment.cost import refit_rows
+from fml.experiment.cost import PIECE_KINDS, projected_seconds, refit_rows, value_interval
 
-ET5 = {"regressor": "extra_trees", "regressor_params": {"n_estimators": 5}}
-KINDS: dict[str, tuple[str, dict]] = {
-    "faithful": ("dfm", {}),
-    "ensemble": ("dfm", ET5),
-    "ensemble K=3": ("dfm", {**ET5, "regressor_params": {"n_estimators": 3}}),
-    "+ pessimism": ("dfm", {**ET5, "pessimism": 1.0}),
-    "+ adaptive horizon": ("dfm", {**ET5, "max_disagreement": 2.0}),
-    "+ value": ("dfm", {"value": "fitted", "value_interval": 500}),
-    "+ exploration": ("dfm", {**ET5, "optimism": 1.0}),
-    "ensemble + value": ("dfm", {**ET5, "value": "fitted", "value_interval": 250}),
-    "preset (dfm_plus)": ("dfm_plus", {}),
-}
+KINDS = PIECE_KINDS
 TASKS = ["CartPole-v1", "Pendulum-v1", "fml/AcrobotHeight-v1", "LunarLander-v3", "Swimmer-v5"]
 REFIT_EVERY = 100
 
@@ -114,26 +103,6 @@ def timed_decisions(agent, situations: list[np.ndarray]) -> float:
         agent.begin_episode(obs)
         agent.act(obs)
     return (time.perf_counter() - t0) / len(situations)
-
-
-def projected(table: pd.DataFrame, steps: int, value_interval: dict[str, int],
-              growth: float = 0.0) -> pd.Series:  # fmt: skip
-    """One-core seconds of planning and fitting of a ``steps``-step run per kind (module
-    docstring): ms per decision and seconds per refit interpolated in the rows; ``growth``:
-    the growing refit schedule's (:func:`fml.experiment.cost.refit_rows`)."""
-    out = {}
-    grid = np.arange(REFIT_EVERY, steps + 1, REFIT_EVERY)
-    fits = refit_rows(steps, growth, REFIT_EVERY)
-    for kind, g in table.groupby("kind", sort=False):
-        g = g.sort_values("rows")
-        rows = g["rows"].to_numpy(float)
-        plan = np.interp(grid, rows, g["ms_per_decision"].to_numpy()) * REFIT_EVERY / 1e3
-        fit = np.interp(fits, rows, g["fit_s"].to_numpy())
-        vgrid = np.arange(value_interval.get(kind, steps + 1), steps + 1,
-                          value_interval.get(kind, steps + 1))  # fmt: skip
-        vfit = np.interp(vgrid, rows, g["value_fit_s"].to_numpy()).sum() if len(vgrid) else 0.0
-        out[kind] = float(plan.sum() + fit.sum() + vfit)
-    return pd.Series(out)
 
 
 def main() -> None:
@@ -203,11 +172,10 @@ def main() -> None:
 
 def report(table: pd.DataFrame, kinds: list[str], steps: int, growth: float) -> None:
     """Print each task's projected run over the faithful agent's (and under ``growth``)."""
-    intervals = {k: int(KINDS[k][1].get("value_interval", 250 if KINDS[k][0] == "dfm_plus"
-                                          else 0)) or 10**9 for k in kinds}  # fmt: skip
+    intervals = {k: value_interval(*KINDS[k]) for k in kinds}
     print(f"\nprojected planning + fitting of a {steps}-step run, over the faithful agent's")
     for task, g in table.groupby("task", sort=False):
-        p = projected(g, steps, intervals)
+        p = projected_seconds(g, steps, intervals)
         base = p.get("faithful", np.nan)
         ratio = (p / base).round(2)
         print(
@@ -216,7 +184,7 @@ def report(table: pd.DataFrame, kinds: list[str], steps: int, growth: float) -> 
         )
         if growth > 0:
             n = len(refit_rows(steps, growth, REFIT_EVERY))
-            pg = (projected(g, steps, intervals, growth) / base).round(2)
+            pg = (projected_seconds(g, steps, intervals, growth) / base).round(2)
             print(
                 f"  growing refits ({growth:g} of the rows, {n} refits against "
                 f"{steps // REFIT_EVERY}): " + ", ".join(f"{k} {v}x" for k, v in pg.items())

@@ -185,6 +185,11 @@ def test_preset_choice_normalises_per_task_and_needs_every_task():
     # within the tie margin the cheaper one is chosen
     tied = preset_choice(ev, "base", goals, tie=0.1, cost={"x": 1.0, "y": 3.0})
     assert list(tied.loc[tied["chosen"], "candidate"]) == ["x"]
+    # a candidate costing more than max_cost is not eligible: the next best is chosen
+    capped = preset_choice(ev, "base", goals, cost={"x": 1.0, "y": 3.5}, max_cost=3.0)
+    capped = capped.set_index("candidate")
+    assert not capped.loc["y", "eligible"] and capped.loc["x", "eligible"]
+    assert list(capped.index[capped["chosen"]]) == ["x"]
     # the steps chosen: at step 10 alone y's B is 5/6
     late = preset_choice(ev, "base", goals, steps=[10]).set_index("candidate")
     assert late.loc["y", "B"] == pytest.approx(250 / 300)
@@ -234,3 +239,71 @@ def test_saving_an_unchanged_figure_twice_gives_the_same_bytes(tmp_path):
     assert [p[:4] for p in first] == [b"\x89PNG", b"%PDF"]
     assert first == second
     assert b"CreationDate" not in first[1]
+
+
+def test_projected_cost_sums_decisions_refits_and_value_fits():
+    """A flat hand-built table: 2 ms a decision, 1 s a refit, 0.5 s a value fit (the
+    '+ value' kind refits its value every 500 steps): a 1,000-step run is 1,000 decisions, 10
+    refits (every 100 rows), 2 value fits."""
+    import pandas as pd
+    import pytest
+
+    from fml.experiment.cost import PIECE_COST_TABLE, projected_ratios, projected_seconds
+
+    rows = [{"task": "T", "kind": k, "rows": n, "ms_per_decision": ms, "fit_s": 1.0,
+             "value_fit_s": v} for n in (100, 1000)
+            for k, ms, v in (("faithful", 2.0, 0.0), ("+ value", 4.0, 0.5))]  # fmt: skip
+    table = pd.DataFrame(rows)
+    sec = projected_seconds(table, 1000, {"+ value": 500})
+    assert sec["faithful"] == pytest.approx(1000 * 2e-3 + 10 * 1.0)
+    assert sec["+ value"] == pytest.approx(1000 * 4e-3 + 10 * 1.0 + 2 * 0.5)
+    r = projected_ratios(table, 1000).set_index("kind")["ratio"]
+    assert r["faithful"] == 1.0 and r["+ value"] == pytest.approx(15.0 / 12.0)
+    # the kept measurements: growing refits make every kind's 100k run cheaper than its fixed
+    # one, the faithful agent's fixed schedule is 1.0 on every task
+    fixed = projected_ratios(PIECE_COST_TABLE, 100_000).set_index(["task", "kind"])["ratio"]
+    grow = projected_ratios(PIECE_COST_TABLE, 100_000, 0.01).set_index(["task", "kind"])["ratio"]
+    assert (fixed.xs("faithful", level="kind") == 1.0).all()
+    assert len(fixed) == 45 and (grow < fixed).all()
+
+
+def test_preset_rechoice_scores_each_half_on_its_own_tasks_and_waits_for_missing_ones():
+    import numpy as np
+    import pandas as pd
+    import pytest
+
+    from fml.experiment.studies import preset_rechoice
+
+    rows = []
+    for task, base, goal in (("A", 0.0, 100.0), ("B", -100.0, 0.0), ("P", -300.0, -100.0)):
+        for agent, frac in (("faithful", 0.0), ("x", 0.5), ("y", 1.0)):
+            for seed in (0, 1):
+                rows.append((task, agent, 10, seed, base + frac * (goal - base)))
+    ev = pd.DataFrame(rows, columns=["task", "agent", "step", "seed", "return"])
+    ev.loc[(ev.task == "B") & (ev.agent == "y"), "return"] = -100.0  # y: 0 on B
+    costs = pd.DataFrame([{"task": t, "kind": k, "rows": 100, "ms_per_decision": ms,
+                           "fit_s": 0.0, "value_fit_s": 0.0}
+                          for t in "ABP" for k, ms in (("faithful", 1.0), ("x", 2.0),
+                                                       ("yy", 5.0 if t == "B" else 1.0))])  # fmt: skip
+    halves = {"d": {"A": 100, "B": 0}, "c": {"P": -100, "Q": 0}}
+    table, summary = preset_rechoice(ev, halves, cost_as={"y": "yy"}, cost_table=costs,
+                                     run_steps=100, growth=0.0)  # fmt: skip
+    d = table[table.half == "d"].set_index("candidate")
+    # x: 0.5 on both (score 0.5); y: 1 on A, 0 on B (0.5): tied, x the cheaper (2x against
+    # y's worst task, 5x)
+    assert d.loc["x", "score"] == pytest.approx(0.5) and d.loc["y", "score"] == pytest.approx(0.5)
+    assert d.loc["y", "cost"] == pytest.approx(5.0) and d.loc["x", "cost"] == pytest.approx(2.0)
+    assert list(d.index[d["chosen"]]) == ["x"] and "d: chosen 'x'" in summary
+    # the cost cap: y above it is not eligible
+    capped, _ = preset_rechoice(ev, halves, cost_as={"y": "yy"}, cost_table=costs,
+                                run_steps=100, growth=0.0, max_cost=4.0)  # fmt: skip
+    assert not capped.set_index(["half", "candidate"]).loc[("d", "y"), "eligible"]
+    # half c: the faithful agent has no runs on Q yet: scored on P, nothing chosen
+    c = table[table.half == "c"].set_index("candidate")
+    assert c.loc["y", "P"] == pytest.approx(1.0) and np.isnan(c.loc["y", "Q"])
+    assert not c["chosen"].any() and not c["complete"].any()
+    assert "c: no choice yet" in summary and "['Q']" in summary
+    from fml.settings import ConfigError
+
+    with pytest.raises(ConfigError, match="extra_sweep_file"):
+        preset_rechoice(ev, halves, extra_variants={"z": {}}, cost_table=costs)

@@ -27,7 +27,7 @@ EXPECTED_FIGURES = {
     "04_beyond_the_paper": ["04_evaluation.png", "04_evaluation.csv", "04_training.csv",
                             "04_cost.csv", "04_preset.png", "04_preset.csv", "04_horizon.png",
                             "04_horizon.csv", "04_planners.png", "04_planners.csv",
-                            "04_shortfall.csv"],
+                            "04_shortfall.csv", "04_choice.csv"],
     "05_build_it_yourself": ["05_learning_curve.png", "05_episodes.csv", "05_comparison.csv"],
 }  # fmt: skip
 
@@ -254,3 +254,22 @@ def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
                                      compute=False)  # fmt: skip
     # CartPole: RHEA and iCEM, the Pendulum: and MPPI; on 2 models; tuning seeds 100-102
     assert "30 runs" in summary
+    # the re-choice of the preset's halves reads the ablation and the two probes' candidates
+    from fml.experiment.studies import preset_rechoice
+
+    _, ev, _, _ = ablation_runs(p["variants"], [], [], 0, [], sweep_file=p["sweep_file"],
+                                compute=False)  # fmt: skip
+    choice, summary = preset_rechoice(
+        ev,
+        p["choice_halves"],
+        steps=p["choice_steps"],
+        extra_variants=p["choice_variants"],
+        extra_sweep_file=p["choice_sweep_file"],
+        compute=False,
+        cost_as=p["choice_cost_as"],
+    )
+    assert "beyond-discrete-probe" in summary and "beyond-box-discount" in summary
+    assert set(choice["half"]) == {"discrete", "box"}
+    # every candidate priced: each label is a measured kind or mapped to one
+    assert choice["cost"].notna().all()
+    assert "ensemble + value" in set(choice.loc[choice["half"] == "discrete", "candidate"])

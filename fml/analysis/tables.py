@@ -332,7 +332,7 @@ def goal_table(
 def preset_choice(
     evaluations: pd.DataFrame, baseline: str, goals: Mapping[str, float],
     candidates: Sequence[str] | None = None, steps: Sequence[int] | None = None,
-    cost: Mapping[str, float] | None = None, tie: float = 0.02,
+    cost: Mapping[str, float] | None = None, tie: float = 0.02, max_cost: float | None = None,
 ) -> pd.DataFrame:  # fmt: skip
     """The rule that chooses one half of a preset over several tasks (docs/beyond-the-paper.md,
     "Re-choosing the preset on all its tasks"): each candidate's mean evaluation return ``R``
@@ -342,7 +342,8 @@ def preset_choice(
     those tasks at every one of those steps, on the baseline's seeds, is ``complete``; the
     chosen one is the complete candidate with the highest score, or, among those within
     ``tie`` of it, the cheapest by ``cost`` (e.g. a projected run's cost over the baseline's;
-    no cost: the highest score). One row per candidate, best first."""
+    no cost: the highest score). With ``max_cost``, a candidate whose cost exceeds it is not
+    ``eligible`` (an unknown cost is). One row per candidate, best first."""
     ev = evaluations[evaluations["task"].isin(list(goals))]
     if steps is not None:
         ev = ev[ev["step"].isin(list(steps))]
@@ -373,8 +374,9 @@ def preset_choice(
         rows.append(row)
     out = pd.DataFrame(rows, columns=["candidate", *goals, "score", "complete", "cost"])
     out = out.sort_values("score", ascending=False, na_position="last").reset_index(drop=True)
+    out["eligible"] = ~(out["cost"] > max_cost) if max_cost is not None else True
     out["chosen"] = False
-    done = out[out["complete"]]
+    done = out[out["complete"] & out["eligible"]]
     if len(done):
         near = done[done["score"] >= done["score"].max() - tie]
         pick = near["cost"].idxmin() if near["cost"].notna().any() else near.index[0]

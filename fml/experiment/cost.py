@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -242,3 +243,80 @@ def makespan(seconds: Iterable[float], workers: int) -> float:
     for s in sorted(seconds, reverse=True):
         loads[np.argmin(loads)] += s
     return float(loads.max()) if len(loads) else 0.0
+
+
+# --- the measured cost of each piece (benchmarks/piece_cost.py), projected to a long run --------
+
+PIECE_COST_TABLE = "results/beyond/piece_cost.csv"
+"""The table ``benchmarks/piece_cost.py --csv`` wrote on 2026-12-19 (AMD EPYC, 2 cores, beside a
+sweep on the other core; its ``.json`` says how): per task, kind and rows of random play, ms per
+decision, seconds per model refit and per value fit."""
+
+_ET5 = {"regressor": "extra_trees", "regressor_params": {"n_estimators": 5}}
+PIECE_KINDS: dict[str, tuple[str, dict]] = {
+    "faithful": ("dfm", {}),
+    "ensemble": ("dfm", _ET5),
+    "ensemble K=3": ("dfm", {**_ET5, "regressor_params": {"n_estimators": 3}}),
+    "+ pessimism": ("dfm", {**_ET5, "pessimism": 1.0}),
+    "+ adaptive horizon": ("dfm", {**_ET5, "max_disagreement": 2.0}),
+    "+ value": ("dfm", {"value": "fitted", "value_interval": 500}),
+    "+ exploration": ("dfm", {**_ET5, "optimism": 1.0}),
+    "ensemble + value": ("dfm", {**_ET5, "value": "fitted", "value_interval": 250}),
+    "preset (dfm_plus)": ("dfm_plus", {}),
+}
+"""The kinds ``benchmarks/piece_cost.py`` measures: label -> (agent, parameters)."""
+
+
+def value_interval(agent: str, params: dict) -> int:
+    """Steps between a kind's value fits (0: it has no value; ``dfm_plus`` refits its value
+    every 250 steps where it has one)."""
+    if agent == "dfm_plus":
+        return int(params.get("value_interval", 250))
+    return int(params.get("value_interval", 500)) if params.get("value", "none") != "none" else 0
+
+
+def projected_seconds(
+    table: pd.DataFrame, steps: int, intervals: dict[str, int] | None = None,
+    growth: float = 0.0, interval: int = 100,
+) -> pd.Series:  # fmt: skip
+    """One-core seconds of planning and fitting of a ``steps``-step run per kind of ``table``
+    (one task's rows of a :data:`PIECE_COST_TABLE`-like table: ``kind``, ``rows``,
+    ``ms_per_decision``, ``fit_s``, ``value_fit_s``): a decision every step and a refit at
+    :func:`refit_rows` (``growth`` > 0: the growing schedule), each priced by interpolating the
+    measurements in the rows the run had then (flat outside them); a value fit every
+    ``intervals[kind]`` steps (missing or 0: none). Evaluation episodes aside."""
+    out = {}
+    grid = np.arange(interval, steps + 1, interval)
+    fits = refit_rows(steps, growth, interval)
+    for kind, g in table.groupby("kind", sort=False):
+        g = g.sort_values("rows")
+        rows = g["rows"].to_numpy(float)
+        plan = np.interp(grid, rows, g["ms_per_decision"].to_numpy()) * interval / 1e3
+        fit = np.interp(fits, rows, g["fit_s"].to_numpy())
+        every = int((intervals or {}).get(str(kind), 0))
+        vgrid = np.arange(every, steps + 1, every) if every > 0 else np.empty(0)
+        vfit = np.interp(vgrid, rows, g["value_fit_s"].to_numpy()).sum() if len(vgrid) else 0.0
+        out[kind] = float(plan.sum() + fit.sum() + vfit)
+    return pd.Series(out, dtype=float)
+
+
+def projected_ratios(
+    table: pd.DataFrame | str = PIECE_COST_TABLE, steps: int = 100_000, growth: float = 0.0,
+    baseline: str = "faithful",
+) -> pd.DataFrame:  # fmt: skip
+    """Each kind's projected ``steps``-step run (:func:`projected_seconds`, refits under
+    ``growth``) over the ``baseline`` kind's on the fixed schedule, per task: columns ``task``,
+    ``kind``, ``ratio``, ``hours`` (the kind's projected one-core hours). Value intervals come
+    from :data:`PIECE_KINDS` (a kind not there: no value). A relative path is the project's."""
+    if isinstance(table, str):
+        from fml.paths import PROJECT_ROOT
+
+        path = Path(table)
+        table = pd.read_csv(path if path.is_absolute() else PROJECT_ROOT / path)
+    intervals = {k: value_interval(a, p) for k, (a, p) in PIECE_KINDS.items()}
+    rows = []
+    for task, g in table.groupby("task", sort=False):
+        base = projected_seconds(g, steps, intervals).get(baseline, np.nan)
+        for kind, sec in projected_seconds(g, steps, intervals, growth).items():
+            rows.append({"task": task, "kind": kind, "ratio": sec / base, "hours": sec / 3600})
+    return pd.DataFrame(rows, columns=["task", "kind", "ratio", "hours"])

@@ -701,3 +701,80 @@ def preset_runs(
                           "reported on seeds it was not chosen on")  # fmt: skip
     return ablation_runs(variants, tasks, seeds, steps, evaluate_at, evaluate_episodes,
                          store=store, sweep_file=sweep_file, compute=compute, n_jobs=n_jobs)  # fmt: skip
+
+
+def preset_rechoice(
+    evaluations: pd.DataFrame, halves: Mapping[str, Mapping[str, float]],
+    baseline: str = "faithful", steps: Sequence[int] | None = None,
+    extra_variants: Mapping[str, Mapping[str, Any]] | None = None,
+    extra_sweep_file: str | Sequence[str] = "", store: str = "results/beyond",
+    compute: bool = True, n_jobs: int | None = None, cost_as: Mapping[str, str] | None = None,
+    cost_table: str | pd.DataFrame = "", run_steps: int = 100_000, growth: float = 0.01,
+    max_cost: float = 3.0, tie: float = 0.02,
+) -> tuple[pd.DataFrame, str]:  # fmt: skip
+    """Each half of a preset (``halves``: half -> {task: goal}, e.g. the discrete and the box
+    tasks) chosen on all its tasks by :func:`fml.analysis.tables.preset_choice`
+    (docs/beyond-the-paper.md, "Re-choosing the preset on all its tasks"), from ``evaluations``
+    (:func:`ablation_runs`' table, the variant's label in ``agent``) and, where given, the stored
+    runs of ``extra_variants`` in ``extra_sweep_file`` (further candidates; ``compute=False``
+    reads them only). A candidate's ``cost`` is its projected ``run_steps``-step run over the
+    faithful agent's on the most expensive task of its half
+    (:func:`fml.experiment.cost.projected_ratios` of ``cost_table``, refits growing by
+    ``growth``; the kind measured is the candidate's label, or ``cost_as[label]``); above
+    ``max_cost`` it is not eligible. A half whose baseline lacks a task has no choice yet: its
+    rows are scored on the tasks it has and none is chosen. Returns ``(table, summary)``: one
+    row per half and candidate (``half``, ``candidate``, ``score``, ``complete``, ``cost``,
+    ``eligible``, ``chosen``, then each task's normalised return), and a line per half."""
+    from fml.analysis.tables import preset_choice
+    from fml.experiment.cost import PIECE_COST_TABLE, projected_ratios
+
+    ev = evaluations
+    notes = []
+    if extra_variants:
+        if not _sweep_files(extra_sweep_file):
+            raise ConfigError("extra_variants need the sweep file(s) that run them "
+                              "(extra_sweep_file)")  # fmt: skip
+        _, more, _, extra_summary = ablation_runs(
+            extra_variants, [], [], 0, [], store=store, sweep_file=extra_sweep_file,
+            compute=compute, n_jobs=n_jobs)  # fmt: skip
+        notes.append(extra_summary)
+        more = more[more["agent"] != baseline]
+        known = set(ev["run_id"]) if "run_id" in ev else set()
+        more = more[~more["run_id"].isin(known)] if "run_id" in more else more
+        ev = pd.concat([ev, more], ignore_index=True)
+    ratios = projected_ratios(cost_table if len(cost_table) else PIECE_COST_TABLE, run_steps,
+                              growth)  # fmt: skip
+    ratio = ratios.set_index(["task", "kind"])["ratio"]
+    head = ["half", "candidate", "score", "complete", "cost", "eligible", "chosen"]
+    frames = []
+    for half, goals in halves.items():
+        goals = {t: float(g) for t, g in goals.items()}
+        have = set(ev.loc[ev["agent"] == baseline, "task"])
+        ready = {t: g for t, g in goals.items() if t in have}
+        missing = [t for t in goals if t not in have]
+        names = sorted(set(ev.loc[ev["task"].isin(list(goals)), "agent"]) - {baseline})
+        cost = {}
+        for name in names:
+            kind = (cost_as or {}).get(name, name)
+            vals = [ratio.get((t, kind), np.nan) for t in goals]
+            cost[name] = float(np.nanmax(vals)) if np.isfinite(vals).any() else np.nan
+        if not ready:
+            notes.append(f"{half}: no evaluations of {baseline!r} on {sorted(goals)} yet")
+            continue
+        out = preset_choice(ev, baseline, ready, candidates=names, steps=steps, cost=cost,
+                            tie=tie, max_cost=max_cost)  # fmt: skip
+        for t in missing:
+            out[t] = np.nan
+        if missing:
+            out["complete"] = False
+            out["chosen"] = False
+            notes.append(f"{half}: no choice yet, {baseline!r} has no runs on {missing}")
+        else:
+            pick = out.loc[out["chosen"], "candidate"]
+            notes.append(f"{half}: " + (f"chosen {pick.iloc[0]!r} (score "
+                         f"{out.loc[out['chosen'], 'score'].iloc[0]:.2f})" if len(pick)
+                         else "no candidate has every run yet"))  # fmt: skip
+        out.insert(0, "half", half)
+        frames.append(out[[*head, *goals]])
+    table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=head)
+    return table, "\n".join(notes)

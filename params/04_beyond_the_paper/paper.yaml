@@ -48,3 +48,17 @@ shortfall_tasks: {CartPole-v1: 5000, Pendulum-v1: 10000}
 shortfall_seeds: [0, 1, 2, 3, 4]
 shortfall_episodes: 10
 shortfall_folder: results/beyond/shortfall
+# re-choosing each half of the preset on all the tasks of its kind (docs/beyond-the-paper.md,
+# "Re-choosing the preset on all its tasks"): the ablation's variants above and the candidates of
+# two probes, read from the same store (beyond-discrete-probe.yaml: 5 extra trees + the value;
+# beyond-box-discount.yaml: the preset at discount 0.99)
+choice_halves:
+  discrete: {CartPole-v1: 500, fml/AcrobotHeight-v1: -100, LunarLander-v3: 200}
+  box: {Pendulum-v1: -160, Swimmer-v5: 200}
+choice_steps: [5000, 10000, 20000]
+choice_variants:
+  ensemble + value: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, value: fitted, value_interval: 250}
+  preset (dfm_plus): {agent: dfm_plus, fit_threads: 1}
+  preset, discount 0.99: {agent: dfm_plus, fit_threads: 1, discount: 0.99}
+choice_sweep_file: [params/sweeps/beyond-discrete-probe.yaml, params/sweeps/beyond-box-discount.yaml]
+choice_cost_as: {+ pessimism + exploration: + pessimism, "preset, discount 0.99": preset (dfm_plus)}

@@ -29,3 +29,4 @@ shortfall_params: {population: 10, horizon: 5, value_interval: 100, value_member
 shortfall_tasks: {CartPole-v1: 300}
 shortfall_episodes: 1
 shortfall_folder: results/beyond-smoke/shortfall
+choice_halves: {discrete: {CartPole-v1: 500}}
