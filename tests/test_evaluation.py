@@ -150,10 +150,25 @@ def test_a_sweep_evaluates_swaps_beside_its_own_evaluations(tmp_path):
     alone = run(prepare("dfm", "CartPole-v1", 300, 5, small)).agent
     want = shortfall(alone, "CartPole-v1", 2, 5 + SEED_OFFSET, ["true simulator", "planner x4"])
     assert sw["return"].tolist() == want["return"].tolist()
+    # swaps_episodes: each swap plays the first of the evaluation's episodes only (a new run
+    # identity; the training and the run's own evaluations unchanged)
+    few = {**swaps, "store": str(tmp_path / "f"),
+           "evaluate": {**swaps["evaluate"], "swaps_episodes": 1}}  # fmt: skip
+    (c,) = load_sweep(few).runs
+    assert c.identity["evaluation"]["swaps_episodes"] == 1 and c.run_id != b.run_id
+    assert sweep(few, progress=False).ok
+    fst = ResultsStore(tmp_path / "f")
+    pd.testing.assert_frame_equal(pst.load_evaluations()[ev_cols], fst.load_evaluations()[ev_cols])
+    fw = fst.load_swaps()
+    assert set(fw["episode"]) == {0} and len(fw) == 2
+    first = sw[sw["episode"] == 0]
+    assert fw["return"].tolist() == first["return"].tolist()
     # bad swaps fail before any compute, naming the key
     for ev, match in [({"swaps": ["oracle"]}, "swaps"), ({"swaps": "planner x4"}, "swaps"),
                       ({"swaps": ["planner x4"], "swaps_at": [200]}, "swaps_at"),
-                      ({"swaps_at": [300]}, "swaps_at")]:  # fmt: skip
+                      ({"swaps_at": [300]}, "swaps_at"),
+                      ({"swaps": ["planner x4"], "swaps_episodes": 11}, "swaps_episodes"),
+                      ({"swaps_episodes": 1}, "swaps_episodes")]:  # fmt: skip
         with pytest.raises(ConfigError, match=match):
             load_sweep({**plain, "evaluate": {"at": [150, 300], **ev}})
     with pytest.raises(ConfigError, match="forward-model"):

@@ -49,7 +49,8 @@ SWEEP_KEYS = {
     "scheduler": "Dask scheduler address, e.g. tcp://host:8786",
     "skip_incompatible": "true/false: skip agent-task pairs whose action spaces differ",
     "checkpoint_every": "steps (e.g. 10000), a wall time (5m, 300s) or 0 for none",
-    "evaluate": "mapping {at: [steps...], episodes: N, swaps: [conditions...], swaps_at: [steps...]}:"
+    "evaluate": "mapping {at: [steps...], episodes: N, swaps: [conditions...], swaps_at: [steps...],"
+    " swaps_episodes: N}:"
     " deterministic evaluations during training (swaps: fml.experiment.shortfall's, DFM agents)",
 }
 REQUIRED_KEYS = ("tasks", "agents", "seeds", "steps")
@@ -207,14 +208,15 @@ def load_sweep(source: str | Path | Mapping[str, Any], **overrides: Any) -> Swee
         ev = data["evaluate"]
         if not isinstance(ev, Mapping):
             raise _err(where, "evaluate", f"expected {SWEEP_KEYS['evaluate']}, got {ev!r}")
-        keys = ["at", "episodes", "swaps", "swaps_at"]
+        keys = ["at", "episodes", "swaps", "swaps_at", "swaps_episodes"]
         extra = set(ev) - set(keys)
         if extra:
             raise unknown_key_error(sorted(extra)[0], keys, f"{where}: evaluate")
         try:
             evaluation = check_evaluation(ev.get("at"), ev.get("episodes", 10), steps,
                                           swaps=ev.get("swaps", ()),
-                                          swaps_at=ev.get("swaps_at", ()))  # fmt: skip
+                                          swaps_at=ev.get("swaps_at", ()),
+                                          swaps_episodes=ev.get("swaps_episodes", 0))  # fmt: skip
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc}") from None
     skip = data.get("skip_incompatible", True)

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -171,13 +172,58 @@ def _from_runs(runs: pd.DataFrame, steps: int, p: float, tag: str = "",
     return None
 
 
+SWAP_PLANS = {"true simulator": 1.0, "planner x4": 4.0, "true simulator + planner x4": 4.0,
+              "without the value": 1.0}  # fmt: skip
+"""Decisions of one evaluation episode under each swap (:mod:`fml.experiment.shortfall`), in
+the agent's own decisions: four times the plans cost about four times as much (the true
+simulator priced as the model: a guess)."""
+
+
+def episode_limit(task: str) -> int:
+    """The task's episode length limit (1,000 where it has none)."""
+    import gymnasium as gym
+
+    import fml.envs  # noqa: F401 (registers fml/ tasks)
+
+    try:
+        return int(gym.spec(task).max_episode_steps or 1000)
+    except Exception:  # noqa: BLE001 (an unknown id: the sweep's checks name it elsewhere)
+        return 1000
+
+
+def evaluation_decisions(task: str, evaluation: Any, config: dict | None = None) -> float:
+    """Decisions a run's evaluation episodes take at most (every episode to the task's limit):
+    ``evaluation.episodes`` at each of ``evaluation.at``, and the swaps at ``swaps_at`` priced
+    by :data:`SWAP_PLANS`, ``swaps_episodes`` each (those that do not apply left out: no value,
+    no simulator)."""
+    if evaluation is None:
+        return 0.0
+    from fml.models.simulator import SETTERS
+
+    limit = float(episode_limit(task))
+    n = evaluation.episodes * limit * len(evaluation.at)
+    if evaluation.swaps:
+        per_point = limit * (evaluation.swaps_episodes or evaluation.episodes)
+        has_value = (config or {}).get("value", "none") != "none"
+        swaps = [c for c in evaluation.swaps
+                 if not ("simulator" in c and task not in SETTERS)
+                 and not (c == "without the value" and not has_value)]  # fmt: skip
+        points = len(evaluation.swaps_at or evaluation.at)
+        n += per_point * points * sum(SWAP_PLANS.get(c, 1.0) for c in swaps)
+    return n
+
+
 def estimate(
     task: str, agent: str, steps: int, stored: pd.DataFrame | None = None,
-    config_hash: str | None = None, config: dict | None = None,
+    config_hash: str | None = None, config: dict | None = None, evaluation: Any = None,
 ) -> Estimate:  # fmt: skip
     """Estimated one-core wall seconds of one run; ``stored`` is a store index
     (:meth:`~fml.experiment.store.ResultsStore.index`) of ok runs; ``config_hash`` and ``config``
-    (a request's) price a variant by its own stored runs, else by :func:`settings_factor`."""
+    (a request's) price a variant by its own stored runs, else by :func:`settings_factor`.
+    A DFM run priced by a prior (no stored runs) also pays for its ``evaluation`` (a sweep
+    request's, :class:`~fml.experiment.evaluation.Evaluation`): its decisions
+    (:func:`evaluation_decisions`) at the planning share of a training step's cost (the
+    priors' runs had no evaluation episodes; stored runs' wall times include theirs)."""
     p = exponent(agent)
     factor = settings_factor(config, steps)
     cell = pd.DataFrame(columns=["steps", "wall_s"])
@@ -193,7 +239,15 @@ def estimate(
     tag = "" if factor == 1.0 else f" x {factor:.1f}"
     base = "dfm" if agent.startswith("dfm") else agent  # dfm_plus: the faithful agent's prior
     if (task, base) in PRIORS:
-        return Estimate(factor * PRIORS[task, base] * (steps / PRIOR_STEPS) ** p, f"prior{tag}")
+        seconds = factor * PRIORS[task, base] * (steps / PRIOR_STEPS) ** p
+        n_eval = evaluation_decisions(task, evaluation, config) if agent.startswith("dfm") else 0
+        if n_eval:
+            fixed = {**(config or {}), "refit": "fixed"}  # a decision's cost, not the refits'
+            per_decision = ((1.0 - FIT_SHARE) * settings_factor(fixed, steps) * PRIORS[task, base]
+                            / PRIOR_STEPS * (steps / PRIOR_STEPS) ** (p - 1.0))  # fmt: skip
+            seconds += n_eval * per_decision
+            tag += f" + {n_eval / 1000:.0f}k evaluation decisions"
+        return Estimate(seconds, f"prior{tag}")
     # a variant with neither runs of its own nor a prior: the cell's runs, whatever their settings
     return _from_runs(cell, steps, p, note=", any settings") or Estimate(
         factor * DEFAULT_PER_STEP * steps, f"guess{tag}"
@@ -220,7 +274,15 @@ def estimate_table(
     source."""
     rows = []
     for r in runs:
-        e = estimate(r.task, r.agent, r.steps, stored, r.config_hash, r.config)
+        e = estimate(
+            r.task,
+            r.agent,
+            r.steps,
+            stored,
+            r.config_hash,
+            r.config,
+            getattr(r, "evaluation", None),
+        )
         frac = 1.0 if left is None else left.get(r.run_id, 1.0)
         rows.append({"task": r.task, "agent": r.agent, "steps": r.steps, "seconds": e.seconds,
                      "todo": e.seconds * frac, "source": e.source})  # fmt: skip

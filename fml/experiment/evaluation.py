@@ -56,6 +56,9 @@ class Evaluation:
     """Conditions of :mod:`fml.experiment.shortfall` also evaluated (forward-model agents)."""
     swaps_at: tuple[int, ...] = ()
     """The points where the swaps are evaluated (a subset of ``at``; empty: every point)."""
+    swaps_episodes: int = 0
+    """Episodes per swap: the first this many of the evaluation's own (0: all ``episodes``);
+    fewer keeps costly swaps (four times the plans) affordable on long episodes."""
 
     def payload(self) -> dict[str, Any]:
         """What enters the run's identity (the swaps only where there are some)."""
@@ -63,7 +66,14 @@ class Evaluation:
         if self.swaps:
             out["swaps"] = list(self.swaps)
             out["swaps_at"] = list(self.swaps_at or self.at)
+            if self.swaps_episodes:
+                out["swaps_episodes"] = self.swaps_episodes
         return out
+
+    @property
+    def episodes_per_swap(self) -> int:
+        """Episodes each swap plays (the first of the evaluation's own)."""
+        return self.swaps_episodes or self.episodes
 
     def swaps_due(self, step: int) -> bool:
         """Whether the swaps are evaluated at ``step``."""
@@ -72,7 +82,7 @@ class Evaluation:
 
 def check_evaluation(
     at: Any, episodes: Any, steps: int, key: str = "evaluate", swaps: Any = (),
-    swaps_at: Any = (),
+    swaps_at: Any = (), swaps_episodes: Any = 0,
 ) -> Evaluation:  # fmt: skip
     """A validated :class:`Evaluation`, or a :class:`ConfigError` naming ``key``."""
 
@@ -100,8 +110,12 @@ def check_evaluation(
     if any(n not in points for n in swaps_at) or (swaps_at and not swaps):
         raise ConfigError(f"{key}.swaps_at must list points of {key}.at {points} (and needs "
                           f"{key}.swaps), got {swaps_at!r}")  # fmt: skip
+    if not is_int(swaps_episodes) or not 0 <= swaps_episodes <= episodes or (
+            swaps_episodes and not swaps):  # fmt: skip
+        raise ConfigError(f"{key}.swaps_episodes must be an integer in 0..{key}.episodes "
+                          f"({episodes}; 0: all) and needs {key}.swaps, got {swaps_episodes!r}")  # fmt: skip
     return Evaluation(tuple(int(n) for n in points), int(episodes), swaps,
-                      tuple(int(n) for n in sorted(set(swaps_at))))  # fmt: skip
+                      tuple(int(n) for n in sorted(set(swaps_at))), int(swaps_episodes))  # fmt: skip
 
 
 class Evaluator:
@@ -134,7 +148,7 @@ class Evaluator:
             from fml.experiment.shortfall import shortfall
 
             t0 = time.perf_counter()
-            swapped = shortfall(self.agent, self.task, self.plan.episodes,
+            swapped = shortfall(self.agent, self.task, self.plan.episodes_per_swap,
                                 self.seed + SEED_OFFSET, self.plan.swaps)  # fmt: skip
             self.swap_seconds += time.perf_counter() - t0
             self.seconds += time.perf_counter() - t0

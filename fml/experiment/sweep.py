@@ -84,7 +84,8 @@ def execute(
                        evaluate_at=None if ev is None else list(ev.at),
                        evaluate_episodes=10 if ev is None else ev.episodes,
                        evaluate_swaps=() if ev is None else ev.swaps,
-                       evaluate_swaps_at=() if ev is None else ev.swaps_at)  # fmt: skip
+                       evaluate_swaps_at=() if ev is None else ev.swaps_at,
+                       evaluate_swaps_episodes=0 if ev is None else ev.swaps_episodes)  # fmt: skip
         result = run(spec, checkpointing=control.for_run(req.run_id) if control else None)
     except checkpoint.RunInterrupted as exc:
         meta.update(status="interrupted", step=exc.step, checkpoint=str(exc.path),
@@ -314,7 +315,7 @@ def sweep(
             report.reused.append(req.run_id)
         else:
             secs = estimate(req.task, req.agent, req.steps, stored, req.config_hash,
-                            req.config).seconds  # fmt: skip
+                            req.config, req.evaluation).seconds  # fmt: skip
             done = checkpoint.latest_step(ck_root / req.run_id)
             if done:
                 started.add(req.run_id)
@@ -392,7 +393,8 @@ def estimate_sweep(
     done = {r.run_id: checkpoint.latest_step(ck_root / r.run_id) for r in todo}
     left = {r.run_id: fraction_left(r.agent, done[r.run_id], r.steps) for r in todo}
     table = estimate_table(todo, stored, left=left)
-    secs = [estimate(r.task, r.agent, r.steps, stored, r.config_hash, r.config).seconds
+    secs = [estimate(r.task, r.agent, r.steps, stored, r.config_hash, r.config,
+                     r.evaluation).seconds
             * left[r.run_id] for r in todo]  # fmt: skip
     started = [f"{rid} at step {s}" for rid, s in done.items() if s]
     with pd.option_context("display.width", 160, "display.max_columns", 20):

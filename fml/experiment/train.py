@@ -135,17 +135,19 @@ def check_seed(seed: Any, key: str = "seed") -> int:
 def prepare(
     agent: str, task: str, steps: int, seed: int, params: Mapping[str, Any] | None = None,
     evaluate_at: Any = None, evaluate_episodes: Any = 10, evaluate_swaps: Any = (),
-    evaluate_swaps_at: Any = (),
+    evaluate_swaps_at: Any = (), evaluate_swaps_episodes: Any = 0,
 ) -> RunSpec:  # fmt: skip
     """Validate everything about a run before any compute; raise naming the bad value.
     ``evaluate_at`` (steps) and ``evaluate_episodes``: evaluations during training;
-    ``evaluate_swaps`` and ``evaluate_swaps_at``: the swapped ones beside them
+    ``evaluate_swaps``, ``evaluate_swaps_at`` and ``evaluate_swaps_episodes``: the swapped
+    ones beside them
     (:mod:`fml.experiment.evaluation`)."""
     steps = check_steps(steps)
     evaluation = None
     if evaluate_at is not None:
         evaluation = check_evaluation(evaluate_at, evaluate_episodes, steps,
-                                      swaps=evaluate_swaps, swaps_at=evaluate_swaps_at)  # fmt: skip
+                                      swaps=evaluate_swaps, swaps_at=evaluate_swaps_at,
+                                      swaps_episodes=evaluate_swaps_episodes)  # fmt: skip
     seed = check_seed(seed)
     entry = AGENTS.get(agent)
     env_id = check_task(task)
