@@ -145,3 +145,37 @@ def test_tasks_filter_keeps_run_ids_and_names_a_misspelled_task():
     assert {r.run_id for r in pend.runs} <= {r.run_id for r in cfg.runs}
     with pytest.raises(ConfigError, match="did you mean 'Pendulum-v1'"):
         only_agents(cfg, None, ["Pendulum-v2"])
+
+
+def test_a_prior_priced_run_pays_for_its_evaluation_episodes_and_swaps():
+    import pandas as pd
+
+    from fml.experiment.config import load_sweep
+    from fml.experiment.cost import FIT_SHARE, PRIORS, evaluation_decisions
+
+    def one(evaluate):
+        spec = {"tasks": ["CartPole-v1"], "seeds": [0], "steps": 1000, "agents": {"dfm": {}}}
+        (r,) = load_sweep({**spec, **({"evaluate": evaluate} if evaluate else {})}).runs
+        return r
+
+    bare = one(None)
+    ev = one({"at": [500, 1000], "episodes": 10})
+    sw = one({"at": [500, 1000], "episodes": 10, "swaps": ["true simulator", "planner x4",
+                                                           "without the value"],
+              "swaps_at": [1000], "swaps_episodes": 2})  # fmt: skip
+    # CartPole's episodes end by step 500: two points x 10 episodes x 500 decisions; the swaps:
+    # 2 episodes each, the simulator 1x, four times the plans 4x, no value to go without
+    assert evaluation_decisions("CartPole-v1", ev.evaluation, ev.config) == 10_000
+    assert evaluation_decisions("CartPole-v1", sw.evaluation, sw.config) == 10_000 + 1000 * 5
+    # LunarLander cannot be set to a state: no simulator swap
+    assert evaluation_decisions("LunarLander-v3", sw.evaluation, sw.config) == 20_000 + 2000 * 4
+    base = estimate("CartPole-v1", "dfm", 1000, None, bare.config_hash, bare.config)
+    e = estimate("CartPole-v1", "dfm", 1000, None, ev.config_hash, ev.config, ev.evaluation)
+    per = (1 - FIT_SHARE) * PRIORS["CartPole-v1", "dfm"] / 100_000 * 0.01**0.6
+    assert e.seconds == pytest.approx(base.seconds + 10_000 * per)
+    assert e.source == "prior + 10k evaluation decisions"
+    # stored runs already include their evaluations
+    stored = pd.DataFrame({"task": ["CartPole-v1"], "agent": ["dfm"], "steps": [1000],
+                           "status": ["ok"], "wall_s": [10.0], "config_hash": [ev.config_hash]})  # fmt: skip
+    assert estimate("CartPole-v1", "dfm", 1000, stored, ev.config_hash, ev.config,
+                    ev.evaluation).seconds == 10.0  # fmt: skip

@@ -20,11 +20,15 @@ agents:
 seeds: [0, 1, 2, 3, 4]
 steps: 100000
 store: results/beyond
-# at 100k the same evaluation episodes are also played by the agent with the true simulator in
-# place of its model (not LunarLander: it cannot be set to a state), with 4x the plans, and
-# without the value: why the goal is or is not reached (fml.experiment.shortfall)
+# at 100k the first 3 of the evaluation episodes are also played by the agent with the true
+# simulator in place of its model (not LunarLander: it cannot be set to a state), with 4x the
+# plans, and without the value: why the goal is or is not reached (fml.experiment.shortfall;
+# compared with the same 3 episodes as trained). 3, not 10: on the Swimmer's 1,000-step
+# episodes the swaps at 10 episodes would be 50,000 decisions' worth (4x the plans is 4x a
+# decision), more than the run's own evaluations (30,000)
 evaluate:
   at: [20000, 50000, 100000]
   episodes: 10
   swaps: [true simulator, planner x4, without the value]
   swaps_at: [100000]
+  swaps_episodes: 3
