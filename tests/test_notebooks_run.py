@@ -268,7 +268,8 @@ def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
         compute=False,
         cost_as=p["choice_cost_as"],
     )
-    assert "beyond-discrete-probe" in summary and "beyond-box-discount" in summary
+    assert all(f"beyond-{probe}" in summary for probe in ("discrete-probe", "box-discount",
+                                                           "box-value"))  # fmt: skip
     assert set(choice["half"]) == {"discrete", "box"}
     # every candidate priced: each label is a measured kind or mapped to one
     assert choice["cost"].notna().all()

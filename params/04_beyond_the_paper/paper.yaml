@@ -50,8 +50,9 @@ shortfall_episodes: 10
 shortfall_folder: results/beyond/shortfall
 # re-choosing each half of the preset on all the tasks of its kind (docs/beyond-the-paper.md,
 # "Re-choosing the preset on all its tasks"): the ablation's variants above and the candidates of
-# two probes, read from the same store (beyond-discrete-probe.yaml: 5 extra trees + the value;
-# beyond-box-discount.yaml: the preset at discount 0.99)
+# three probes, read from the same store (beyond-discrete-probe.yaml: 5 extra trees + the value;
+# beyond-box-discount.yaml: the preset at discount 0.99; beyond-box-value.yaml: the preset with
+# the value at discount 0.99, priced as the ensemble with the value, the nearest kind measured)
 choice_halves:
   discrete: {CartPole-v1: 500, fml/AcrobotHeight-v1: -100, LunarLander-v3: 200}
   box: {Pendulum-v1: -160, Swimmer-v5: 200}
@@ -60,5 +61,6 @@ choice_variants:
   ensemble + value: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, value: fitted, value_interval: 250}
   preset (dfm_plus): {agent: dfm_plus, fit_threads: 1}
   preset, discount 0.99: {agent: dfm_plus, fit_threads: 1, discount: 0.99}
-choice_sweep_file: [params/sweeps/beyond-discrete-probe.yaml, params/sweeps/beyond-box-discount.yaml]
-choice_cost_as: {+ pessimism + exploration: + pessimism, "preset, discount 0.99": preset (dfm_plus)}
+  preset + value, discount 0.99: {agent: dfm_plus, fit_threads: 1, discount: 0.99, value: fitted, value_interval: 250}
+choice_sweep_file: [params/sweeps/beyond-discrete-probe.yaml, params/sweeps/beyond-box-discount.yaml, params/sweeps/beyond-box-value.yaml]
+choice_cost_as: {+ pessimism + exploration: + pessimism, "preset, discount 0.99": preset (dfm_plus), "preset + value, discount 0.99": ensemble + value}
