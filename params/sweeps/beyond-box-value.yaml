@@ -8,6 +8,8 @@
 # on the tuning seeds of both box tasks, a candidate of the box half's re-choice
 # (docs/beyond-the-paper.md, "Re-choosing the preset on all its tasks"). The hypothesis came
 # from one report-seed episode on the simulator; the choice is made on these tuning seeds only.
+# First rows (2026-12-20), the Pendulum: -191.4 / -405.6 / -245.5 at 5k / 10k / 20k (the preset
+# -194.6 / -183.5 / -189.8); its Swimmer rows run last (tools/beyond_queue.sh).
 name: beyond-box-value
 tasks: [Pendulum-v1, Swimmer-v5]
 agents:
