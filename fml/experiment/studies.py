@@ -18,6 +18,7 @@ from tqdm.auto import tqdm
 from fml.agents import space_kind
 from fml.analysis.model_error import supported_horizon
 from fml.envs import make_env, resolve
+from fml.experiment.cost import PIECE_COST_TABLE, projected_ratios
 from fml.experiment.planning import evaluate_planner
 from fml.experiment.train import RunResult, prepare, run
 from fml.models import ModelConfig
@@ -709,7 +710,7 @@ def preset_rechoice(
     extra_variants: Mapping[str, Mapping[str, Any]] | None = None,
     extra_sweep_file: str | Sequence[str] = "", store: str = "results/beyond",
     compute: bool = True, n_jobs: int | None = None, cost_as: Mapping[str, str] | None = None,
-    cost_table: str | pd.DataFrame = "", run_steps: int = 100_000, growth: float = 0.01,
+    cost_table: str | pd.DataFrame = PIECE_COST_TABLE, run_steps: int = 100_000, growth: float = 0.01,
     max_cost: float = 3.0, tie: float = 0.02,
 ) -> tuple[pd.DataFrame, str]:  # fmt: skip
     """Each half of a preset (``halves``: half -> {task: goal}, e.g. the discrete and the box
@@ -726,7 +727,6 @@ def preset_rechoice(
     row per half and candidate (``half``, ``candidate``, ``score``, ``complete``, ``cost``,
     ``eligible``, ``chosen``, then each task's normalised return), and a line per half."""
     from fml.analysis.tables import preset_choice
-    from fml.experiment.cost import PIECE_COST_TABLE, projected_ratios
 
     ev = evaluations
     notes = []
@@ -742,14 +742,12 @@ def preset_rechoice(
         known = set(ev["run_id"]) if "run_id" in ev else set()
         more = more[~more["run_id"].isin(known)] if "run_id" in more else more
         ev = pd.concat([ev, more], ignore_index=True)
-    ratios = projected_ratios(cost_table if len(cost_table) else PIECE_COST_TABLE, run_steps,
-                              growth)  # fmt: skip
-    ratio = ratios.set_index(["task", "kind"])["ratio"]
+    ratio = projected_ratios(cost_table, run_steps, growth).set_index(["task", "kind"])["ratio"]
+    have = set(ev.loc[ev["agent"] == baseline, "task"])
     head = ["half", "candidate", "score", "complete", "cost", "eligible", "chosen"]
     frames = []
     for half, goals in halves.items():
         goals = {t: float(g) for t, g in goals.items()}
-        have = set(ev.loc[ev["agent"] == baseline, "task"])
         ready = {t: g for t, g in goals.items() if t in have}
         missing = [t for t in goals if t not in have]
         names = sorted(set(ev.loc[ev["task"].isin(list(goals)), "agent"]) - {baseline})
