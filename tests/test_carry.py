@@ -62,10 +62,107 @@ def test_a_model_pickles_its_rows_and_grows_the_same_trees_again():
     np.testing.assert_array_equal(old.predict_targets(q), m.predict_targets(q))
 
 
+@pytest.mark.parametrize(
+    "config",
+    [
+        {"regressor": "extra_trees", "regressor_params": {"n_estimators": 3}},
+        {"regressor": "forest", "regressor_params": {"n_estimators": 3}},
+        {"tree_builder": "sklearn", "termination": "learned"},
+    ],
+    ids=["extra_trees", "forest", "sklearn_tree_learned_termination"],
+)
+def test_sklearn_tree_models_pickle_their_rows_and_grow_the_same_trees_again(config):
+    """Ensembles (the Swimmer's 5 extra trees: ~100 MB of trees at 15k rows) and sklearn's own
+    trees are left out of the pickle too, grown again on load from their fixed seeds."""
+    m = _model(1500, **config)
+    blob = pickle.dumps(m)
+    back = pickle.loads(blob)
+    assert [dec.trees.digest(f) for f in back._fitted] == [dec.trees.digest(f) for f in m._fitted]
+    assert all(dec.trees.digest(f) is not None for f in m._fitted)
+    q = np.random.default_rng(5).normal(size=(64, m.n_features))
+    np.testing.assert_array_equal(back.predict_targets(q), m.predict_targets(q))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(DecomposedForwardModel, "_regrowable", lambda self: False)
+        with_trees = pickle.dumps(m)
+    assert len(blob) * 3 < len(with_trees)
+    m.fit()
+    back.fit()
+    np.testing.assert_array_equal(back.predict_targets(q), m.predict_targets(q))
+
+
+def test_a_model_of_another_regressor_keeps_it_in_the_pickle():
+    m = _model(300, regressor="ridge")
+    assert not m._regrowable()
+    back = pickle.loads(pickle.dumps(m))
+    q = np.random.default_rng(5).normal(size=(8, m.n_features))
+    np.testing.assert_array_equal(back.predict_targets(q), m.predict_targets(q))
+
+
+def _value(n: int, fits: int = 2):
+    from fml.models.value import FittedValue, ValueConfig
+
+    rng = np.random.default_rng(2)
+    v = FittedValue(3, ValueConfig(iterations_per_fit=2), seed=7)  # 20 extra trees
+    for _fit in range(fits):
+        for _ in range(n):
+            s = rng.normal(size=3)
+            v.add(s, float(rng.normal()), s + 0.1 * rng.normal(size=3), bool(rng.random() < 0.05))
+        v.fit()
+    for _ in range(17):  # transitions since the last fit
+        s = rng.normal(size=3)
+        v.add(s, 0.5, s, False)
+    return v
+
+
+def test_a_value_pickles_its_transitions_and_targets_and_grows_the_same_trees_again():
+    v = _value(700)
+    assert v.n == 1417 and v._fit_rows == 1400 and v._r.size == 2048 and v.iterations == 4
+    blob = pickle.dumps(v)
+    back = pickle.loads(blob)
+    assert dec.trees.digest(back.model) == dec.trees.digest(v.model)
+    assert (back.n, back.iterations, back._fit_rows, back._r.size) == (1417, 4, 1400, 2048)
+    q = np.random.default_rng(5).normal(size=(64, 3))
+    np.testing.assert_array_equal(back.predict(q), v.predict(q))
+    v.fit()
+    back.fit()  # the iterations go on from the same value and targets
+    np.testing.assert_array_equal(back.predict(q), v.predict(q))
+    with_trees = pickle.dumps({k: x for k, x in v.__dict__.items()})
+    assert len(blob) * 3 < len(with_trees)
+    # a value of the version before (no targets kept) pickles and loads with its trees
+    old = type(v).__new__(type(v))
+    old.__dict__.update({k: x for k, x in v.__dict__.items() if k not in ("_fit_rows", "_target")})
+    again = pickle.loads(pickle.dumps(old))
+    assert again.model is not None and again._target is None
+    np.testing.assert_array_equal(again.predict(q), v.predict(q))
+
+
+def test_value_trees_that_do_not_grow_again_the_same_are_an_error(monkeypatch):
+    from fml.models import value as value_module
+
+    blob = pickle.dumps(_value(300, fits=1))
+    monkeypatch.setattr(value_module.trees, "digest", lambda t: "x")
+    with pytest.raises(RuntimeError, match="value's trees grown again"):
+        pickle.loads(blob)
+
+
+def test_an_ensemble_and_value_run_resumes_to_identical_episodes(tmp_path):
+    """A run whose checkpoints leave its ensemble's and value's trees out, cut off and resumed,
+    plays the uninterrupted run's episodes (Pendulum: the box preset's 3 extra trees)."""
+    params = {"regressor": "extra_trees", "regressor_params": {"n_estimators": 3},
+              "value": "fitted", "value_interval": 200, "horizon": 10, "population": 20}  # fmt: skip
+    spec = prepare("dfm", "Pendulum-v1", 650, 4, params)
+    folder = tmp_path / "ck"
+    interrupted(spec, folder, 250, 520)
+    _, _, payload = checkpoint.latest(folder)
+    assert b"sklearn.tree._tree" not in payload  # no tree of the model's or the value's
+    got = run(spec, checkpointing=Checkpointing(folder, every_steps=250)).episodes
+    pd.testing.assert_frame_equal(got, run(spec).episodes)
+
+
 def test_trees_that_do_not_grow_again_the_same_are_an_error(monkeypatch):
     blob = pickle.dumps(_model(500))
-    real = dec._tree_digest
-    monkeypatch.setattr(dec, "_tree_digest", lambda t: real(t) + "x")
+    real = dec.trees.digest
+    monkeypatch.setattr(dec.trees, "digest", lambda t: real(t) + "x")
     with pytest.raises(RuntimeError, match="differ from the checkpointed ones"):
         pickle.loads(blob)
 

@@ -24,7 +24,6 @@ Shapes: see :mod:`fml.types`. ``rollout(history, actions (pop, H, A))`` returns 
 
 from __future__ import annotations
 
-import hashlib
 import os
 import time
 import zlib
@@ -140,10 +139,13 @@ class DecomposedForwardModel:
     def __getstate__(self) -> dict[str, Any]:
         """Everything a refit cannot rebuild: the rows (without the buffers' spare capacity),
         seeds, counters, config. The packed trees are always left out (a function of the fitted
-        trees); trees of the exact builder are left out too, with a digest of each, and so are
-        its sorted inputs: they are a function of the first ``fitted_on`` rows and the fixed
-        seeds, and :meth:`__setstate__` grows them again. A checkpoint of a 100k-row
-        LunarLander model is then ~15 MB of rows instead of ~80 MB of rows, trees and orders."""
+        trees); the fitted trees are left out too where every target's is a tree model
+        (the exact builder's, or sklearn's trees, forests and extra trees), with a digest of
+        each, and so are the builder's sorted inputs: they are a function of the first
+        ``fitted_on`` rows and the fixed seeds, and :meth:`__setstate__` grows them again. A
+        checkpoint of a 100k-row LunarLander model is then ~15 MB of rows instead of ~80 MB of
+        rows, trees and orders; one of the Swimmer's 5 extra trees at 15k rows ~4 MB instead
+        of ~100 MB."""
         state = self.__dict__.copy()
         state["packed"] = None
         state["_X"] = self._X[: self.n].copy()
@@ -151,7 +153,7 @@ class DecomposedForwardModel:
         fitted = self._fitted
         if fitted and self._regrowable():
             state["_fitted"] = None
-            state["_regrow"] = [_tree_digest(f) for f in fitted]
+            state["_regrow"] = [trees.digest(f) for f in fitted]
             state["_sorted"] = None
             state["_estimators"] = None
         return state
@@ -178,12 +180,11 @@ class DecomposedForwardModel:
             self.packed = trees.pack(fitted)
 
     def _regrowable(self) -> bool:
-        """Whether every fitted regressor is an exact-builder tree of the first ``fitted_on``
-        rows (so a refit on those rows grows it again, bit for bit)."""
-        return (
-            self.uses_exact_builder
-            and len(self._fitted) == self.n_targets
-            and all(isinstance(f, GrownTree) for f in self._fitted)
+        """Whether every fitted regressor is a tree model of the first ``fitted_on`` rows (the
+        exact builder's, or an sklearn tree, forest or extra trees, each seeded by its fixed
+        ``random_state``), so a refit on those rows grows it again, bit for bit."""
+        return len(self._fitted) == self.n_targets and all(
+            trees.digest(f) is not None for f in self._fitted
         )
 
     def _regrow_trees(self, digests: list[str]) -> None:
@@ -195,7 +196,7 @@ class DecomposedForwardModel:
             self.fit()
         finally:
             self.n, self.n_fits, self.fit_seconds = n, fits, secs
-        got = [_tree_digest(f) for f in self._fitted]
+        got = [trees.digest(f) for f in self._fitted]
         if got != digests:
             bad = [j for j, (a, b) in enumerate(zip(got, digests, strict=True)) if a != b]
             raise RuntimeError(
@@ -491,12 +492,3 @@ class DecomposedForwardModel:
             states[:, h], rewards[:, h], term[:, h] = nxt, r, t
             done = t
         return Rollout(states, rewards, term, spread)
-
-
-def _tree_digest(tree: GrownTree) -> str:
-    """SHA-256 of a tree's node arrays (every field sklearn's tree holds)."""
-    h = hashlib.sha256()
-    for a in (tree.left, tree.right, tree.feature, tree.threshold, tree.impurity,
-              tree.n_node_samples, tree.value, tree.missing_go_to_left):  # fmt: skip
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()

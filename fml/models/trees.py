@@ -16,6 +16,7 @@ together at the front, a few cache lines, instead of spread over the whole tree.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import numba
@@ -70,6 +71,28 @@ def tree_list(estimator) -> list | None:
     if isinstance(estimator, RandomForestRegressor | ExtraTreesRegressor):
         return list(estimator.estimators_)
     return None
+
+
+def digest(fitted) -> str | None:
+    """SHA-256 of a fitted tree model's node arrays (every field its trees hold), or None if it
+    is not one: an exact-builder :class:`~fml.models.cart.GrownTree`, or an sklearn tree,
+    forest or extra trees (:func:`tree_list`). Two models with one digest predict alike; a
+    checkpoint keeps the digest of a model it leaves out, to check the one grown again."""
+    h = hashlib.sha256()
+    if isinstance(fitted, GrownTree):
+        arrays = [(fitted.left, fitted.right, fitted.feature, fitted.threshold, fitted.impurity,
+                   fitted.n_node_samples, fitted.value, fitted.missing_go_to_left)]  # fmt: skip
+    else:
+        members = tree_list(fitted)
+        if members is None:
+            return None
+        arrays = [(t.children_left, t.children_right, t.feature, t.threshold, t.impurity,
+                   t.n_node_samples, t.weighted_n_node_samples, t.value, t.missing_go_to_left)
+                  for t in (m.tree_ for m in members)]  # fmt: skip
+    for group in arrays:
+        for a in group:
+            h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
 
 
 def is_packable(estimator) -> bool:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from sklearn.ensemble import ExtraTreesRegressor
@@ -61,6 +62,48 @@ class FittedValue:
         self._packed: trees.PackedTrees | None = None
         self.iterations = 0
         self.fit_seconds = 0.0
+        self._fit_rows = 0  # the transitions and targets of the last iteration's fit
+        self._target: np.ndarray | None = None
+
+    # -- pickling (checkpoints, copies) --------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        """The transitions (without the buffers' spare capacity), counters and the last
+        iteration's targets; not its extra trees nor their packed copy, which are a function of
+        those targets, the first ``_fit_rows`` states and the iteration's seed: kept as a digest,
+        and :meth:`__setstate__` grows them again (20 trees on 100k states are ~100 MB; their
+        targets 0.8 MB). A value pickled before the targets were kept holds its trees."""
+        state = self.__dict__.copy()
+        n = self.n
+        for key in ("_S", "_S2", "_r", "_end"):
+            state[key] = state[key][:n].copy()
+        if self.model is not None and getattr(self, "_target", None) is not None:
+            state["model"] = None
+            state["_packed"] = None
+            state["_regrow"] = trees.digest(self.model)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore; grow the last fit's trees again, checked against their digest (a difference
+        is an error, never a silently different value)."""
+        regrow = state.pop("_regrow", None)
+        state.setdefault("_fit_rows", 0)
+        state.setdefault("_target", None)
+        self.__dict__.update(state)
+        cap = 1024
+        while cap < self.n:
+            cap *= 2
+        if self._r.size < cap:  # give back the buffers' capacity: appending goes on as before
+            self._S, self._S2 = np.resize(self._S, (cap, self._S.shape[1])), np.resize(
+                self._S2, (cap, self._S2.shape[1]))  # fmt: skip
+            self._r, self._end = np.resize(self._r, cap), np.resize(self._end, cap)
+        if regrow is not None:
+            self._grow(self._target, self.iterations - 1)
+            if trees.digest(self.model) != regrow:
+                raise RuntimeError(
+                    f"the value's trees grown again from a checkpoint's {self._fit_rows} "
+                    "transitions differ from the checkpointed ones: this version does not "
+                    "reproduce them"
+                )
 
     @property
     def is_fitted(self) -> bool:
@@ -84,18 +127,25 @@ class FittedValue:
             raise RuntimeError("no transitions to fit the value on")
         t0 = time.perf_counter()
         n = self.n
-        S, S2, r, end = self._S[:n], self._S2[:n], self._r[:n], self._end[:n]
+        S2, r, end = self._S2[:n], self._r[:n], self._end[:n]
         c = self.config
         for _ in range(c.iterations_per_fit):
             target = r.copy()
             if self.model is not None:
                 target += c.discount * np.where(end, 0.0, self.predict(S2))
-            model = ExtraTreesRegressor(n_estimators=c.members, min_samples_leaf=c.min_samples_leaf,
-                                        random_state=self.seed + self.iterations)  # fmt: skip
-            self.model = model.fit(S, target)
-            self._packed = trees.pack([self.model])
+            self._fit_rows = n
+            self._grow(target, self.iterations)
             self.iterations += 1
         self.fit_seconds += time.perf_counter() - t0
+
+    def _grow(self, target: np.ndarray, iteration: int) -> None:
+        """Fit iteration ``iteration``'s extra trees on the first ``_fit_rows`` states."""
+        c = self.config
+        model = ExtraTreesRegressor(n_estimators=c.members, min_samples_leaf=c.min_samples_leaf,
+                                    random_state=self.seed + iteration)  # fmt: skip
+        self.model = model.fit(self._S[: self._fit_rows], target)
+        self._packed = trees.pack([self.model])
+        self._target = target
 
     def predict(self, states: np.ndarray) -> np.ndarray:
         """``V`` at ``states (batch, obs_dim)``: ``(batch,)``; 0 before the first fit."""
