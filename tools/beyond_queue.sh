@@ -11,7 +11,7 @@
 set -uo pipefail
 core=${1:?core}
 deadline=${2:?deadline (HH:MM)}
-tag=${3:-beyond-v4}
+tag=${3:-beyond-v5}
 top=$(git rev-parse --show-toplevel)
 files=(beyond-tuning-20k beyond-discrete-probe beyond-box-discount beyond-box-value)
 for f in "${files[@]}"; do
