@@ -13,9 +13,15 @@ core=${1:?core}
 deadline=${2:?deadline (HH:MM)}
 tag=${3:-beyond-v5}
 top=$(git rev-parse --show-toplevel)
-files=(beyond-tuning-20k beyond-discrete-probe beyond-box-discount beyond-box-value)
-for f in "${files[@]}"; do
+# sweep file[:task]: the discrete half's rows first (LunarLander's, the last it waits for), so
+# that its re-choice, and then its 100k goal runs, need not wait for the Swimmer's
+queue=(beyond-tuning-20k:LunarLander-v3 beyond-discrete-probe beyond-tuning-20k
+       beyond-box-discount beyond-box-value)
+for entry in "${queue[@]}"; do
+  f=${entry%%:*}
+  only=()
+  [ "$f" != "$entry" ] && only=(--tasks "${entry#*:}")
   STORE=results/beyond bash "$top/tools/paper_sweep.sh" "$tag" "$top/params/sweeps/$f.yaml" \
-    "$core" "$deadline" --partial || echo "$f: sweep exited with $?"
+    "$core" "$deadline" --partial "${only[@]}" || echo "$entry: sweep exited with $?"
   [ "$(date +%H:%M)" \< "$deadline" ] || break
 done
