@@ -303,6 +303,16 @@ def test_preset_rechoice_scores_each_half_on_its_own_tasks_and_waits_for_missing
     assert c.loc["y", "P"] == pytest.approx(1.0) and np.isnan(c.loc["y", "Q"])
     assert not c["chosen"].any() and not c["complete"].any()
     assert "c: no choice yet" in summary and "['Q']" in summary
+    # half d with a candidate z that lacks B: it could win once its runs are in, so nothing
+    # is chosen yet; the summary names z and the complete candidate ahead
+    more = pd.DataFrame([("A", "z", 10, s, 100.0) for s in (0, 1)], columns=ev.columns)
+    waiting, summary = preset_rechoice(pd.concat([ev, more]), {"d": halves["d"]},
+                                       cost_as={"y": "yy"}, cost_table=costs, run_steps=100,
+                                       growth=0.0)  # fmt: skip
+    assert not waiting["chosen"].any()
+    assert not waiting.set_index("candidate").loc["z", "complete"]
+    assert "d: no choice yet, 1 of 3 candidates lack runs ('z')" in summary
+    assert "ahead of the complete ones: 'x' (score 0.50)" in summary
     from fml.settings import ConfigError
 
     with pytest.raises(ConfigError, match="extra_sweep_file"):

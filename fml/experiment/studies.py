@@ -723,7 +723,9 @@ def preset_rechoice(
     (:func:`fml.experiment.cost.projected_ratios` of ``cost_table``, refits growing by
     ``growth``; the kind measured is the candidate's label, or ``cost_as[label]``); above
     ``max_cost`` it is not eligible. A half whose baseline lacks a task has no choice yet: its
-    rows are scored on the tasks it has and none is chosen. Returns ``(table, summary)``: one
+    rows are scored on the tasks it has and none is chosen; nor has a half one of whose
+    candidates lacks runs (it could win once they are in: the summary names it, and the
+    complete candidate ahead so far). Returns ``(table, summary)``: one
     row per half and candidate (``half``, ``candidate``, ``score``, ``complete``, ``cost``,
     ``eligible``, ``chosen``, then each task's normalised return), and a line per half."""
     from fml.analysis.tables import preset_choice
@@ -767,11 +769,20 @@ def preset_rechoice(
             out["complete"] = False
             out["chosen"] = False
             notes.append(f"{half}: no choice yet, {baseline!r} has no runs on {missing}")
+        elif not out["complete"].all():
+            # a candidate still to run could win: the choice waits for every one of them
+            waiting = out.loc[~out["complete"], "candidate"].tolist()
+            lead = out.loc[out["chosen"], ["candidate", "score"]]
+            out["chosen"] = False
+            notes.append(f"{half}: no choice yet, {len(waiting)} of {len(out)} candidates lack "
+                         f"runs ({', '.join(map(repr, waiting))})" + (
+                             f"; ahead of the complete ones: {lead['candidate'].iloc[0]!r} "
+                             f"(score {lead['score'].iloc[0]:.2f})" if len(lead) else ""))  # fmt: skip
         else:
             pick = out.loc[out["chosen"], "candidate"]
             notes.append(f"{half}: " + (f"chosen {pick.iloc[0]!r} (score "
                          f"{out.loc[out['chosen'], 'score'].iloc[0]:.2f})" if len(pick)
-                         else "no candidate has every run yet"))  # fmt: skip
+                         else "no eligible candidate"))  # fmt: skip
         out.insert(0, "half", half)
         frames.append(out[[*head, *goals]])
     table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=head)
