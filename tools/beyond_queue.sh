@@ -5,18 +5,27 @@
 # claimed, longest first within each file.
 #
 #   bash tools/beyond_queue.sh CORE DEADLINE [TAG]     e.g. bash tools/beyond_queue.sh 0 03:10
+#   bash tools/beyond_queue.sh estimate                 what is left, by --estimate
 #
 # Stop it gracefully with `kill -TERM <python pid>` (the running run checkpoints), then
 # `python -m fml carry save results/beyond` before committing results/beyond.
 set -uo pipefail
+top=$(git rev-parse --show-toplevel)
+queue=(beyond-tuning-20k:LunarLander-v3 beyond-discrete-probe beyond-tuning-20k
+       beyond-box-discount beyond-box-value)
+if [ "${1:-}" = estimate ]; then  # what the queue has left, file by file (no compute)
+  for f in beyond-tuning-20k beyond-discrete-probe beyond-box-discount beyond-box-value; do
+    "$top/.venv/bin/python" -m fml sweep "$top/params/sweeps/$f.yaml" \
+      --store "$top/results/beyond" --estimate | grep -E "^sweep|^total|^in progress"
+  done
+  exit 0
+fi
 core=${1:?core}
 deadline=${2:?deadline (HH:MM)}
 tag=${3:-beyond-v5}
-top=$(git rev-parse --show-toplevel)
-# sweep file[:task]: the discrete half's rows first (LunarLander's, the last it waits for), so
-# that its re-choice, and then its 100k goal runs, need not wait for the Swimmer's
-queue=(beyond-tuning-20k:LunarLander-v3 beyond-discrete-probe beyond-tuning-20k
-       beyond-box-discount beyond-box-value)
+# (the queue, above: sweep file[:task]. The discrete half's rows first, LunarLander's being the
+# last it waits for, so that its re-choice, and then its 100k goal runs, need not wait for the
+# Swimmer's)
 for entry in "${queue[@]}"; do
   f=${entry%%:*}
   only=()
