@@ -313,6 +313,19 @@ def test_preset_rechoice_scores_each_half_on_its_own_tasks_and_waits_for_missing
     assert not waiting.set_index("candidate").loc["z", "complete"]
     assert "d: no choice yet, 1 of 3 candidates lack runs ('z')" in summary
     assert "ahead of the complete ones: 'x' (score 0.50)" in summary
+    # the figure: a panel per half, its title the choice, a row per candidate saying why it
+    # cannot be chosen
+    from fml.analysis import plots
+
+    fig = plots.preset_choice_plot(table)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles == ["d half (chosen: x)", "c half (no choice yet)"]
+    rows = [t.get_text() for t in fig.axes[0].get_yticklabels()]
+    assert sorted(rows) == ["x", "y (cost 5.0x)"]  # y over the default cap (3x)
+    fig = plots.preset_choice_plot(waiting)
+    assert fig.axes[0].get_title() == "d half (no choice yet)"
+    assert "z (runs missing)" in [t.get_text() for t in fig.axes[0].get_yticklabels()]
+    assert plots.preset_choice_plot(table.iloc[:0]).axes  # nothing yet: a figure that says so
     from fml.settings import ConfigError
 
     with pytest.raises(ConfigError, match="extra_sweep_file"):

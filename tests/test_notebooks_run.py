@@ -27,7 +27,7 @@ EXPECTED_FIGURES = {
     "04_beyond_the_paper": ["04_evaluation.png", "04_evaluation.csv", "04_training.csv",
                             "04_cost.csv", "04_preset.png", "04_preset.csv", "04_horizon.png",
                             "04_horizon.csv", "04_planners.png", "04_planners.csv",
-                            "04_shortfall.csv", "04_choice.csv"],
+                            "04_shortfall.csv", "04_choice.csv", "04_choice.png"],
     "05_build_it_yourself": ["05_learning_curve.png", "05_episodes.csv", "05_comparison.csv"],
 }  # fmt: skip
 

@@ -334,3 +334,48 @@ def sample_efficiency_plot(table: pd.DataFrame,
         fig.legend([handles[a] for a in labels], labels, loc="lower center", ncol=ncol,
                    bbox_to_anchor=(0.5, 1.0), fontsize=8, frameon=False)  # fmt: skip
     return fig
+
+
+def preset_choice_plot(table: pd.DataFrame):
+    """The preset's re-choice (:func:`fml.experiment.studies.preset_rechoice`'s table): one
+    panel per half, one row per candidate, best score first. Each task's normalised return is a
+    dot (0: the faithful agent, 1: the goal), the score (their mean) a bar; the chosen candidate's
+    bar is dark, a candidate that cannot be chosen (runs missing, or over the cost cap) is
+    hatched and its label says why."""
+    halves = list(dict.fromkeys(table["half"])) if len(table) else []
+    if not halves:
+        return nothing_yet("no half of the preset can be scored yet (no faithful runs)")
+    fixed = {"half", "candidate", "score", "complete", "cost", "eligible", "chosen"}
+    tasks = [c for c in table.columns if c not in fixed]
+    colours = agent_palette(tasks)
+    sizes = [int((table["half"] == h).sum()) for h in halves]
+    fig, axes = plt.subplots(len(halves), 1, figsize=(7.5, 0.9 + 0.34 * sum(sizes) + 0.5 * len(halves)),
+                             squeeze=False, gridspec_kw={"height_ratios": sizes})  # fmt: skip
+    for ax, half in zip(axes[:, 0], halves, strict=True):
+        sub = table[table["half"] == half].reset_index(drop=True)
+        its = [t for t in tasks if sub[t].notna().any()]
+        y = np.arange(len(sub))[::-1]
+        for i, row in sub.iterrows():
+            ok = bool(row["complete"]) and bool(row["eligible"])
+            colour = "0.25" if row["chosen"] else ("0.75" if ok else "white")
+            ax.barh(y[i], row["score"] if np.isfinite(row["score"]) else 0.0, height=0.6,
+                    color=colour, edgecolor="0.5", hatch=None if ok else "///", zorder=1)  # fmt: skip
+        for t in its:
+            ax.scatter(sub[t], y, s=22, color=colours[t], label=t, zorder=3)
+        names = []
+        for _, row in sub.iterrows():
+            why = [] if row["complete"] else ["runs missing"]
+            if not row["eligible"]:
+                why.append(f"cost {row['cost']:.1f}x")
+            names.append(row["candidate"] + (f" ({', '.join(why)})" if why else ""))
+        ax.set_yticks(y, names, fontsize=8)
+        ax.axvline(0.0, color="0.3", lw=0.8)
+        ax.axvline(1.0, color="0.3", lw=0.8, ls="--")
+        chosen = sub.loc[sub["chosen"], "candidate"]
+        state = f"chosen: {chosen.iloc[0]}" if len(chosen) else "no choice yet"
+        ax.set_title(f"{half} half ({state})", fontsize=9)
+        ax.legend(fontsize=7, frameon=False, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    axes[-1, 0].set_xlabel("normalised evaluation return: 0 = the faithful agent, 1 = the goal "
+                           "(bar: the mean over the half's tasks)", fontsize=8)  # fmt: skip
+    fig.tight_layout()
+    return fig
