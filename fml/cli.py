@@ -286,7 +286,11 @@ def _cmd_store(args: argparse.Namespace) -> int:
         print(f"wrote {len(table)} episodes of {table['run_id'].nunique()} runs to {args.csv}")
     with pd.option_context("display.width", 160, "display.max_columns", 20,
                            "display.max_colwidth", 60):  # fmt: skip
-        print(index.drop(columns=["created"]).to_string(index=False) if len(index) else "empty")
+        print(
+            index.drop(columns=["created", "config"]).to_string(index=False)
+            if len(index)
+            else "empty"
+        )
         if args.table2 and len(index):
             from fml.analysis.tables import table2, to_markdown
 

@@ -77,6 +77,15 @@ def test_a_variant_is_priced_by_its_own_runs_else_by_its_settings():
     assert (own.seconds, own.source) == (50.0, "variant stored (1)")
     assert estimate("CartPole-v1", "dfm", 1000, stored, faithful.config_hash,
                     faithful.config).source == "variant stored (2)"  # fmt: skip
+    # nor by the costlier variants' runs where the index holds their configs (a store's does)
+    stored["config"] = [faithful.config] * 2 + [ensemble.config]
+    other = stored.assign(config_hash="another")  # the faithful agent's settings, another hash
+    e = estimate("CartPole-v1", "dfm", 1000, other, faithful.config_hash, faithful.config)
+    assert (e.seconds, e.source) == (11.0, "stored (2)")
+    only_ensembles = other.iloc[2:]
+    e = estimate("CartPole-v1", "dfm", 1000, only_ensembles, faithful.config_hash,
+                 faithful.config)  # fmt: skip
+    assert e.source.startswith("prior")
     # a variant without runs of its own is not priced by the other variants' runs
     v = estimate("CartPole-v1", "dfm", 1000, stored, value.config_hash, value.config)
     assert v.source == f"prior x {VALUE_COST:.1f}"

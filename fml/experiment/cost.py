@@ -234,8 +234,12 @@ def estimate(
             own = _from_runs(cell[cell["config_hash"] == config_hash], steps, p, "variant ")
             if own:
                 return own
-        if factor == 1.0 and (e := _from_runs(cell, steps, p)):  # the faithful agent, a baseline
-            return e
+        if factor == 1.0:  # the faithful agent, a baseline: the cell's runs of the same cost
+            same = cell
+            if "config" in cell:  # not the costlier variants beside it (ensembles: 5x)
+                same = cell[[settings_factor(c, steps) == 1.0 for c in cell["config"]]]
+            if e := _from_runs(same, steps, p):
+                return e
     tag = "" if factor == 1.0 else f" x {factor:.1f}"
     base = "dfm" if agent.startswith("dfm") else agent  # dfm_plus: the faithful agent's prior
     if (task, base) in PRIORS:

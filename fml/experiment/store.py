@@ -229,8 +229,9 @@ class ResultsStore:
             return None
 
     def index(self) -> pd.DataFrame:
-        """One row per stored run: run_id, task, agent, seed, steps, config_hash, status, wall
-        (unreadable files are skipped with a warning)."""
+        """One row per stored run: run_id, task, agent, seed, steps, config_hash, status, wall,
+        its full config (a dict; None where the run has none) (unreadable files are skipped
+        with a warning)."""
         rows = []
         for p in self.files():
             m = self._meta_or_warn(p)
@@ -241,10 +242,10 @@ class ResultsStore:
                 "seed": m.get("seed"), "steps": m.get("steps"),
                 "config_hash": m.get("config_hash"), "status": m.get("status"),
                 "episodes": m.get("episodes"), "wall_s": m.get("wall_seconds"),
-                "created": m.get("created"),
+                "created": m.get("created"), "config": m.get("config"),
             })  # fmt: skip
         cols = ["run_id", "task", "agent", "seed", "steps", "config_hash", "status", "episodes",
-                "wall_s", "created"]  # fmt: skip
+                "wall_s", "created", "config"]  # fmt: skip
         return pd.DataFrame(rows, columns=cols)
 
     def status(self, run_id: str) -> str | None:
