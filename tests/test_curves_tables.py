@@ -330,3 +330,34 @@ def test_preset_rechoice_scores_each_half_on_its_own_tasks_and_waits_for_missing
 
     with pytest.raises(ConfigError, match="extra_sweep_file"):
         preset_rechoice(ev, halves, extra_variants={"z": {}}, cost_table=costs)
+
+
+def test_preset_status_says_whether_a_chosen_half_is_the_preset_in_the_code():
+    import pandas as pd
+    import pytest
+
+    from fml.experiment.studies import preset_status
+    from fml.settings import ConfigError
+
+    et5 = {"fit_threads": 1, "regressor": "extra_trees", "regressor_params": {"n_estimators": 5}}
+    variants = {
+        "+ pessimism": {**et5, "pessimism": 1.0},
+        "preset (dfm_plus)": {"agent": "dfm_plus", "fit_threads": 1},
+        # the box preset spelled out as dfm parameters: the same agent
+        "iCEM on 5 extra trees": {**et5, "planner": "cem", "iterations": 2, "population": 50},
+    }
+
+    def table(rows):
+        return pd.DataFrame(rows, columns=["half", "candidate", "chosen"])
+
+    got = preset_status(table([("discrete", "+ pessimism", True),
+                               ("discrete", "preset (dfm_plus)", False),
+                               ("box", "preset (dfm_plus)", True)]), variants)  # fmt: skip
+    assert got[0].startswith("discrete: the rule chose '+ pessimism', which is NOT the preset")
+    assert got[1] == "box: the rule chose 'preset (dfm_plus)', which is the preset"
+    got = preset_status(table([("box", "iCEM on 5 extra trees", True),
+                               ("discrete", "+ pessimism", False)]), variants)  # fmt: skip
+    assert got == ["box: the rule chose 'iCEM on 5 extra trees', which is the preset",
+                   "discrete: no choice yet; the preset stays as it is"]  # fmt: skip
+    with pytest.raises(ConfigError, match="'unknown' is not among the variants"):
+        preset_status(table([("box", "unknown", True)]), variants)

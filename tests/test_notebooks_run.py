@@ -274,3 +274,8 @@ def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
     # every candidate priced: each label is a measured kind or mapped to one
     assert choice["cost"].notna().all()
     assert "ensemble + value" in set(choice.loc[choice["half"] == "discrete", "candidate"])
+    # a half the rule has chosen is the preset the code has (else change DFM_PLUS, and tag)
+    from fml.experiment.studies import preset_status
+
+    status = preset_status(choice, {**p["variants"], **p["choice_variants"]})
+    assert len(status) == 2 and not [line for line in status if "NOT the preset" in line], status

@@ -787,3 +787,32 @@ def preset_rechoice(
         frames.append(out[[*head, *goals]])
     table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=head)
     return table, "\n".join(notes)
+
+
+def preset_status(choice: pd.DataFrame, variants: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """Whether each half :func:`preset_rechoice` chose (``choice``, its table) is the
+    ``dfm_plus`` preset as the code has it (:data:`fml.agents.dfm.DFM_PLUS`, halves named by
+    the kind of action space, ``discrete`` and ``box``): one line per half. ``variants``: each
+    candidate's parameters (the notebook's ``variants`` and ``choice_variants``; ``agent``:
+    dfm unless given). A chosen candidate is compared by the full config it makes, so
+    different words for the same agent agree."""
+    from fml.agents.dfm import configure, configure_plus
+
+    lines = []
+    for half in dict.fromkeys(choice["half"]) if len(choice) else []:
+        picked = choice.loc[(choice["half"] == half) & choice["chosen"].astype(bool), "candidate"]
+        if not len(picked):
+            lines.append(f"{half}: no choice yet; the preset stays as it is")
+            continue
+        label = str(picked.iloc[0])
+        if label not in variants:
+            raise ConfigError(f"the chosen {half} candidate {label!r} is not among the variants")
+        params = dict(variants[label])
+        agent = params.pop("agent", "dfm")
+        made = configure_plus(params, half) if agent == "dfm_plus" else configure(params, half)
+        fit = {k: v for k, v in params.items() if k == "fit_threads"}
+        same = made == configure_plus(fit, half)
+        lines.append(f"{half}: the rule chose {label!r}, " + ("which is the preset" if same else
+                     "which is NOT the preset in fml.agents.dfm.DFM_PLUS (at the paper scale: "
+                     "change it, tag, and make its goal runs again)"))  # fmt: skip
+    return lines
