@@ -56,6 +56,9 @@ def _cmd_agents(args: argparse.Namespace) -> int:
         print(f"{entry.name}: {entry.description} [{spaces}]")
         if "preset" in entry.meta:
             print(f"  {entry.config_cls.__name__}'s parameters, preset: {entry.meta['preset']}")
+            if "preset_versions" in entry.meta:
+                now, every = entry.meta["preset_versions"]
+                print(f"  (version {now} of {every}; another by --set preset=N)")
         elif entry.config_cls is DFMConfig:
             rows = [r for r in describe(DFMConfig) if r[0] not in ("model", "planner_config")]
             _print_fields(rows)

@@ -122,3 +122,31 @@ def test_dfm_plus_preset_follows_the_action_space_and_gives_way_to_params():
                       "seeds": [0], "steps": 100})  # fmt: skip
     planners = {r.task: r.config["planner"] for r in cfg.runs}
     assert planners == {"CartPole-v1": "rhea", "Pendulum-v1": "cem"}
+
+
+def test_a_dfm_plus_version_is_pinned_without_changing_its_runs_identities():
+    """``preset: N`` picks a version of the preset (a re-chosen preset is a new version; the
+    sweeps that made runs of an older one pin it): the version is not in a run's identity, its
+    resolved config is, so a pinned sweep keeps its stored runs."""
+    from fml.agents.dfm import DFM_PLUS, DFM_PLUS_VERSION, DFM_PLUS_VERSIONS, configure_plus
+    from fml.experiment.config import load_sweep
+
+    assert DFM_PLUS is DFM_PLUS_VERSIONS[DFM_PLUS_VERSION] and min(DFM_PLUS_VERSIONS) == 1
+    for space in ("box", "discrete"):
+        assert configure_plus({"preset": DFM_PLUS_VERSION}, space) == configure_plus({}, space)
+    # version 1 as its runs were stored (results/beyond): never edited
+    v1 = configure_plus({"preset": 1}, "discrete")
+    assert (v1.value, v1.value_interval, v1.model.regressor) == ("fitted", 250, "tree")
+    v1 = configure_plus({"preset": 1}, "box")
+    assert (v1.planner, v1.model.regressor, v1.planner_config.population) == ("cem",
+                                                                              "extra_trees", 50)  # fmt: skip
+    for bad in (0, "1", True, max(DFM_PLUS_VERSIONS) + 1):
+        with pytest.raises(ConfigError, match="preset must be one of the versions"):
+            configure_plus({"preset": bad}, "box")
+
+    def hashes(params):
+        cfg = load_sweep({"tasks": ["CartPole-v1", "Pendulum-v1"], "seeds": [0], "steps": 100,
+                          "agents": {"dfm_plus": params}})  # fmt: skip
+        return [r.config_hash for r in cfg.runs]
+
+    assert hashes({"preset": DFM_PLUS_VERSION}) == hashes({})

@@ -19,6 +19,8 @@ import numpy as np
 from fml.agents.cem import CEMAgent, CEMAgentConfig
 from fml.agents.dfm import (
     DFM_PLUS,
+    DFM_PLUS_VERSION,
+    DFM_PLUS_VERSIONS,
     DFMConfig,
     ForwardModelAgent,
     check_for_env,
@@ -52,7 +54,7 @@ AGENTS.register("dfm_plus", ForwardModelAgent, DFMConfig,
                 "actions, a learned value at the horizon's end on discrete ones "
                 "(fml.agents.dfm.DFM_PLUS)",
                 configure=configure_plus, check=check_for_env, spaces=("discrete", "box"),
-                preset=DFM_PLUS)  # fmt: skip
+                preset=DFM_PLUS, preset_versions=(DFM_PLUS_VERSION, sorted(DFM_PLUS_VERSIONS)))  # fmt: skip
 AGENTS.register("dqn", make_dqn, DQNConfig,
                 "DQN (stable-baselines3) configured like the original, Boltzmann exploration",
                 torch=True, spaces=("discrete",))  # fmt: skip

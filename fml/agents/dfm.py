@@ -164,32 +164,52 @@ def configure(params: Mapping[str, Any], space: str | None = None, name: str = "
         raise ConfigError(f"{name}: {exc}") from exc
 
 
-DFM_PLUS: dict[str, dict[str, Any]] = {
-    "box": {
-        "planner": "cem",
-        "iterations": 2,
-        "population": 50,
-        "regressor": "extra_trees",
-        "regressor_params": {"n_estimators": 5},
+DFM_PLUS_VERSIONS: dict[int, dict[str, dict[str, Any]]] = {
+    1: {
+        "box": {
+            "planner": "cem",
+            "iterations": 2,
+            "population": 50,
+            "regressor": "extra_trees",
+            "regressor_params": {"n_estimators": 5},
+        },
+        "discrete": {"value": "fitted", "value_interval": 250},
     },
-    "discrete": {"value": "fitted", "value_interval": 250},
 }
-"""The ``dfm_plus`` preset: flat DFM parameters over the faithful defaults, by the task's kind of
-actions (one rule for any task, nothing per task): on box actions iCEM (2 iterations of 50
-plans) on 5 extra trees per dimension, for the one-generation RHEA on one tree; on discrete
-actions a fitted value at the horizon's end (single trees, refit every 250 steps).
-docs/beyond-the-paper.md ("The dfm_plus preset") says how it was chosen, on tuning seeds 100-102
-of ``params/sweeps/beyond-tuning.yaml`` and probes, and what it reached on seeds 0-4
-(``params/sweeps/beyond-goals.yaml``). Parameters given with it win (``--set value=none``)."""
+"""Every version of the ``dfm_plus`` preset, oldest first: flat DFM parameters over the faithful
+defaults, by the task's kind of actions (one rule for any task, nothing per task). A version is
+never edited once runs of it are stored; a re-chosen preset is a new version, and a sweep that
+made runs of an older one pins it (``preset: 1``), so that its stored runs keep their
+identities (a run's identity is its resolved config: ``preset`` itself is not in it).
+
+Version 1: on box actions iCEM (2 iterations of 50 plans) on 5 extra trees per dimension, for
+the one-generation RHEA on one tree; on discrete actions a fitted value at the horizon's end
+(single trees, refit every 250 steps). docs/beyond-the-paper.md ("The dfm_plus preset") says
+how it was chosen, on tuning seeds 100-102 of ``params/sweeps/beyond-tuning.yaml`` and probes,
+and what it reached on seeds 0-4 (``params/sweeps/beyond-goals.yaml``)."""
+
+DFM_PLUS_VERSION = max(DFM_PLUS_VERSIONS)
+"""The version ``dfm_plus`` is unless a run names another (``--set preset=N``)."""
+
+DFM_PLUS: dict[str, dict[str, Any]] = DFM_PLUS_VERSIONS[DFM_PLUS_VERSION]
+"""The ``dfm_plus`` preset (its newest version, :data:`DFM_PLUS_VERSIONS`). Parameters given
+with it win (``--set value=none``)."""
 
 
 def configure_plus(params: Mapping[str, Any], space: str | None = None) -> DFMConfig:
-    """:func:`configure` on the :data:`DFM_PLUS` preset for ``space`` overridden by ``params``;
-    with no ``space`` (validating params before a task is known) each preset is checked and the
+    """:func:`configure` on the ``dfm_plus`` preset for ``space`` overridden by ``params``;
+    ``params["preset"]`` picks a version of :data:`DFM_PLUS_VERSIONS` (default the newest).
+    With no ``space`` (validating params before a task is known) each half is checked and the
     discrete one returned."""
+    params = dict(params)
+    version = params.pop("preset", DFM_PLUS_VERSION)
+    if isinstance(version, bool) or version not in DFM_PLUS_VERSIONS:
+        raise ConfigError(f"dfm_plus: preset must be one of the versions "
+                          f"{sorted(DFM_PLUS_VERSIONS)}, got {version!r}")  # fmt: skip
+    halves = DFM_PLUS_VERSIONS[version]
     if space is None:
-        configure({**DFM_PLUS["box"], **dict(params)}, name="dfm_plus")
-    return configure({**DFM_PLUS[space or "discrete"], **dict(params)}, name="dfm_plus")
+        configure({**halves["box"], **params}, name="dfm_plus")
+    return configure({**halves[space or "discrete"], **params}, name="dfm_plus")
 
 
 class ForwardModelAgent(StepAgent):
