@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -79,6 +80,7 @@ def digest(fitted) -> str | None:
     forest or extra trees (:func:`tree_list`). Two models with one digest predict alike; a
     checkpoint keeps the digest of a model it leaves out, to check the one grown again."""
     h = hashlib.sha256()
+    arrays: list[tuple[Any, ...]]
     if isinstance(fitted, GrownTree):
         arrays = [(fitted.left, fitted.right, fitted.feature, fitted.threshold, fitted.impurity,
                    fitted.n_node_samples, fitted.value, fitted.missing_go_to_left)]  # fmt: skip

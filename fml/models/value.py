@@ -97,6 +97,7 @@ class FittedValue:
                 self._S2, (cap, self._S2.shape[1]))  # fmt: skip
             self._r, self._end = np.resize(self._r, cap), np.resize(self._end, cap)
         if regrow is not None:
+            assert self._target is not None  # pickled only with its targets
             self._grow(self._target, self.iterations - 1)
             if trees.digest(self.model) != regrow:
                 raise RuntimeError(
