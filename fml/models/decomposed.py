@@ -184,7 +184,7 @@ class DecomposedForwardModel:
         exact builder's, or an sklearn tree, forest or extra trees, each seeded by its fixed
         ``random_state``), so a refit on those rows grows it again, bit for bit."""
         return len(self._fitted) == self.n_targets and all(
-            trees.digest(f) is not None for f in self._fitted
+            isinstance(f, GrownTree) or trees.tree_list(f) is not None for f in self._fitted
         )
 
     def _regrow_trees(self, digests: list[str]) -> None:
