@@ -341,7 +341,7 @@ def test_preset_status_says_whether_a_chosen_half_is_the_preset_in_the_code():
 
     et5 = {"fit_threads": 1, "regressor": "extra_trees", "regressor_params": {"n_estimators": 5}}
     variants = {
-        "+ pessimism": {**et5, "pessimism": 1.0},
+        "+ exploration": {**et5, "optimism": 1.0},  # in no version of the preset
         "preset (dfm_plus)": {"agent": "dfm_plus", "fit_threads": 1},
         # the box preset spelled out as dfm parameters: the same agent
         "iCEM on 5 extra trees": {**et5, "planner": "cem", "iterations": 2, "population": 50},
@@ -350,13 +350,13 @@ def test_preset_status_says_whether_a_chosen_half_is_the_preset_in_the_code():
     def table(rows):
         return pd.DataFrame(rows, columns=["half", "candidate", "chosen"])
 
-    got = preset_status(table([("discrete", "+ pessimism", True),
+    got = preset_status(table([("discrete", "+ exploration", True),
                                ("discrete", "preset (dfm_plus)", False),
                                ("box", "preset (dfm_plus)", True)]), variants)  # fmt: skip
-    assert got[0].startswith("discrete: the rule chose '+ pessimism', which is NOT the preset")
+    assert got[0].startswith("discrete: the rule chose '+ exploration', which is NOT the preset")
     assert got[1] == "box: the rule chose 'preset (dfm_plus)', which is the preset"
     got = preset_status(table([("box", "iCEM on 5 extra trees", True),
-                               ("discrete", "+ pessimism", False)]), variants)  # fmt: skip
+                               ("discrete", "+ exploration", False)]), variants)  # fmt: skip
     assert got == ["box: the rule chose 'iCEM on 5 extra trees', which is the preset",
                    "discrete: no choice yet; the preset stays as it is"]  # fmt: skip
     with pytest.raises(ConfigError, match="'unknown' is not among the variants"):

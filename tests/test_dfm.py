@@ -113,9 +113,11 @@ def test_dfm_plus_preset_follows_the_action_space_and_gives_way_to_params():
     assert box.model.regressor_params == {"n_estimators": 5}
     box.model.regressor_params["n_estimators"] = 9  # a run's config cannot edit the preset
     assert configure_plus({}, "box").model.regressor_params == {"n_estimators": 5}
-    assert discrete.planner == "rhea" and discrete.value == "fitted"
-    assert discrete.value_interval == 250 and discrete.model.regressor == "tree"
-    assert configure_plus({"value": "none"}, "discrete").value == "none"  # params win
+    assert discrete.planner == "rhea" and discrete.value == "none"
+    assert discrete.model.regressor == "extra_trees" and discrete.pessimism == 1.0
+    assert discrete.model.regressor_params == {"n_estimators": 5}
+    assert discrete.optimism == 0.0 and discrete.max_disagreement == float("inf")
+    assert configure_plus({"pessimism": 0.5}, "discrete").pessimism == 0.5  # params win
     with pytest.raises(ConfigError, match="dfm_plus.*horizn"):
         configure_plus({"horizn": 3})
     cfg = load_sweep({"tasks": ["CartPole-v1", "Pendulum-v1"], "agents": {"dfm_plus": {}},
@@ -140,6 +142,10 @@ def test_a_dfm_plus_version_is_pinned_without_changing_its_runs_identities():
     v1 = configure_plus({"preset": 1}, "box")
     assert (v1.planner, v1.model.regressor, v1.planner_config.population) == ("cem",
                                                                               "extra_trees", 50)  # fmt: skip
+    # version 2 changed the discrete half only; its box half is version 1's, so the box runs of
+    # either version are the same runs
+    assert configure_plus({"preset": 2}, "box") == v1
+    assert configure_plus({"preset": 2}, "discrete") != configure_plus({"preset": 1}, "discrete")
     for bad in (0, "1", True, max(DFM_PLUS_VERSIONS) + 1):
         with pytest.raises(ConfigError, match="preset must be one of the versions"):
             configure_plus({"preset": bad}, "box")
@@ -150,3 +156,26 @@ def test_a_dfm_plus_version_is_pinned_without_changing_its_runs_identities():
         return [r.config_hash for r in cfg.runs]
 
     assert hashes({"preset": DFM_PLUS_VERSION}) == hashes({})
+    v1, v2 = hashes({"preset": 1}), hashes({"preset": 2})  # CartPole, then the Pendulum
+    assert v1[0] != v2[0] and v1[1] == v2[1]
+
+
+@pytest.mark.parametrize("sweep", ["beyond-goals", "beyond-goals-fresh", "beyond-tuning-20k",
+                                   "beyond-discrete-probe"])  # fmt: skip
+def test_the_sweeps_pinned_to_dfm_plus_version_1_name_its_stored_runs(sweep):
+    """The committed runs of version 1 (results/beyond) are the ones its pinned sweeps name: a
+    new version, or an edit of version 1, that moved them would fail here (the discrete tasks,
+    whose runs are complete in each of these sweeps)."""
+    from fml.experiment.config import load_sweep
+    from fml.paths import PROJECT_ROOT
+
+    cfg = load_sweep(f"params/sweeps/{sweep}.yaml")
+    runs = [r for r in cfg.runs if r.agent == "dfm_plus" and r.task != "Pendulum-v1"
+            and r.task != "Swimmer-v5"]  # fmt: skip
+    assert runs
+    missing = [
+        r.run_id
+        for r in runs
+        if not (PROJECT_ROOT / "results/beyond" / f"{r.run_id}.parquet").exists()
+    ]
+    assert not missing, missing

@@ -3,10 +3,11 @@ fixed seed (its own file: the longest learning test, so that pytest-xdist can pu
 others).
 
 The bar comes from the tuning runs (docs/beyond-the-paper.md): at 5,000 steps the mean of the
-last 10 training episodes on seed 101 is 435.5 for the discrete preset (a fitted value at the
-horizon's end, refit every 250 steps; params/sweeps/beyond-value-probes.yaml) and 246.2 for the
-faithful agent (params/sweeps/beyond-tuning.yaml); seeds 100 and 102 give 398.5 against 383.1
-and 442.2 against 309.9.
+last 10 training episodes on seed 101 is 430.8 for the discrete half of version 2 (5 extra trees
+with pessimism 1; its runs are the "+ pessimism" variant's of
+params/sweeps/beyond-tuning-20k.yaml, whose first 5,000 steps a 5,000-step run repeats) and 246.2
+for the faithful agent; seeds 100 and 102 give 454.6 against 383.1 and 336.9 against 309.9.
+(Version 1, the value on single trees, gave 435.5 on seed 101.)
 """
 
 import pytest

@@ -75,3 +75,37 @@ def test_bad_input_fails_before_training():
     assert set(CONDITIONS) >= {"as trained", "true simulator"}
     assert isinstance(shortfall_table(pd.DataFrame(columns=["task", "step", "condition", "seed",
                                                             "return"])), pd.DataFrame)  # fmt: skip
+
+
+def test_a_kept_table_is_read_only_for_the_config_it_was_computed_from(tmp_path, monkeypatch):
+    """The tables ``shortfall_study`` keeps carry the resolved config's hash: the same agent
+    and parameters once ``dfm_plus``'s newest version has changed are another config, and its
+    table is computed again, not read as the old one's."""
+    import fml.agents.dfm as dfm
+    from fml.experiment import shortfall as sf
+
+    calls = []
+
+    def fake_runs(task, agent, params, seeds, steps, episodes, conditions, progress=False):
+        calls.append(task)
+        return pd.DataFrame({"task": [task], "agent": [agent], "seed": [0], "step": [steps],
+                             "condition": ["as trained"], "episode": [0],
+                             "return": [float(len(calls))], "length": [1]})  # fmt: skip
+
+    def study(task, compute=True):
+        return sf.shortfall_study("dfm_plus", {}, {task: 200}, [0], 1, folder=str(tmp_path),
+                                  compute=compute)  # fmt: skip
+
+    monkeypatch.setattr(sf, "shortfall_runs", fake_runs)
+    monkeypatch.setattr(dfm, "DFM_PLUS_VERSION", 1)
+    study("CartPole-v1"), study("Pendulum-v1")
+    again, summary = study("CartPole-v1")
+    assert calls == ["CartPole-v1", "Pendulum-v1"] and "kept" in summary
+    assert again["return"].tolist() == [1.0]
+    monkeypatch.setattr(dfm, "DFM_PLUS_VERSION", 2)  # the same name on disk, params and task
+    _, summary = study("CartPole-v1", compute=False)
+    assert "not kept" in summary  # version 2's discrete half is another config
+    _, summary = study("Pendulum-v1", compute=False)
+    assert "kept" in summary and "not kept" not in summary  # its box half is version 1's
+    _, summary = study("CartPole-v1")
+    assert calls[-1] == "CartPole-v1" and len(calls) == 3 and "computed" in summary

@@ -175,6 +175,20 @@ DFM_PLUS_VERSIONS: dict[int, dict[str, dict[str, Any]]] = {
         },
         "discrete": {"value": "fitted", "value_interval": 250},
     },
+    2: {
+        "box": {
+            "planner": "cem",
+            "iterations": 2,
+            "population": 50,
+            "regressor": "extra_trees",
+            "regressor_params": {"n_estimators": 5},
+        },
+        "discrete": {
+            "regressor": "extra_trees",
+            "regressor_params": {"n_estimators": 5},
+            "pessimism": 1.0,
+        },
+    },
 }
 """Every version of the ``dfm_plus`` preset, oldest first: flat DFM parameters over the faithful
 defaults, by the task's kind of actions (one rule for any task, nothing per task). A version is
@@ -186,7 +200,13 @@ Version 1: on box actions iCEM (2 iterations of 50 plans) on 5 extra trees per d
 the one-generation RHEA on one tree; on discrete actions a fitted value at the horizon's end
 (single trees, refit every 250 steps). docs/beyond-the-paper.md ("The dfm_plus preset") says
 how it was chosen, on tuning seeds 100-102 of ``params/sweeps/beyond-tuning.yaml`` and probes,
-and what it reached on seeds 0-4 (``params/sweeps/beyond-goals.yaml``)."""
+and what it reached on seeds 0-4 (``params/sweeps/beyond-goals.yaml``).
+
+Version 2 (2026-12-20): the discrete half re-chosen on all three discrete tasks (CartPole, the
+Acrobot, LunarLander; tuning seeds 100-102, evaluations at 5k, 10k and 20k) by the rule of
+docs/beyond-the-paper.md ("Re-choosing the preset on all its tasks"): 5 extra trees per
+dimension, plans scored with pessimism 1 (minus the members' disagreement), no value. The box
+half is version 1's (its re-choice waits for the Swimmer's runs)."""
 
 DFM_PLUS_VERSION = max(DFM_PLUS_VERSIONS)
 """The version ``dfm_plus`` is unless a run names another (``--set preset=N``)."""

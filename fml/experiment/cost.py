@@ -328,14 +328,17 @@ PIECE_KINDS: dict[str, tuple[str, dict]] = {
     "+ value": ("dfm", {"value": "fitted", "value_interval": 500}),
     "+ exploration": ("dfm", {**_ET5, "optimism": 1.0}),
     "ensemble + value": ("dfm", {**_ET5, "value": "fitted", "value_interval": 250}),
-    "preset (dfm_plus)": ("dfm_plus", {}),
+    "preset v1": ("dfm_plus", {"preset": 1}),
 }
-"""The kinds ``benchmarks/piece_cost.py`` measures: label -> (agent, parameters)."""
+"""The kinds ``benchmarks/piece_cost.py`` measures: label -> (agent, parameters). The preset is
+pinned to version 1, the one measured in :data:`PIECE_COST_TABLE` (labelled ``preset
+(dfm_plus)`` there until version 2 existed); version 2's discrete half is ``+ pessimism`` and its
+box half version 1's."""
 
 
 def value_interval(agent: str, params: dict) -> int:
-    """Steps between a kind's value fits (0: it has no value; ``dfm_plus`` refits its value
-    every 250 steps where it has one)."""
+    """Steps between a kind's value fits (0: it has no value; ``dfm_plus`` version 1 refits its
+    value every 250 steps where it has one)."""
     if agent == "dfm_plus":
         return int(params.get("value_interval", 250))
     return int(params.get("value_interval", 500)) if params.get("value", "none") != "none" else 0

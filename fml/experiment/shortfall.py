@@ -176,17 +176,23 @@ def shortfall_study(
     shortfall`` computes them). Returns the runs of every task (:data:`COLUMNS`) and a
     summary line per task."""
     from fml.analysis.tables import load_frame, save_frame
+    from fml.experiment.identity import run_hash, run_identity
     from fml.experiment.train import prepare
 
     conditions = check_conditions(conditions)
-    for task, steps in tasks.items():  # every task's settings fail before any training
-        prepare(agent, task, steps, 0, params)
+    # every task's settings fail before any training; the resolved config's hash keeps a table
+    # of another config (e.g. a newer version of a preset under the same parameters) from
+    # being read as this one's
+    configs = {}
+    for task, steps in tasks.items():
+        spec = prepare(agent, task, steps, 0, params)
+        configs[task] = run_hash(run_identity(spec.task, agent, spec.config, spec.steps))
     frames, lines = [], []
     for task, steps in tasks.items():
         name = f"{task.replace('/', '-')}__{agent}__{int(steps)}"
-        facts = {"agent": agent, "params": dict(params), "task": task, "steps": int(steps),
-                 "seeds": [int(s) for s in seeds], "episodes": int(episodes),
-                 "conditions": list(conditions)}  # fmt: skip
+        facts = {"agent": agent, "params": dict(params), "config": configs[task], "task": task,
+                 "steps": int(steps), "seeds": [int(s) for s in seeds],
+                 "episodes": int(episodes), "conditions": list(conditions)}  # fmt: skip
         df = load_frame(name, folder, facts)
         if df is not None:
             lines.append(f"{task} after {steps:,} steps: kept ({len(seeds)} seeds, {folder})")

@@ -13,14 +13,15 @@ variants:
   + value: {fit_threads: 1, value: fitted, value_interval: 500}
   + exploration: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, optimism: 1.0}
   + pessimism + exploration: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, pessimism: 1.0, optimism: 1.0}
-  preset (dfm_plus): {agent: dfm_plus, fit_threads: 1}  # in the 20k sweep only
+  preset v1: {agent: dfm_plus, preset: 1, fit_threads: 1}  # in the 20k sweep only (version 1 of dfm_plus)
 n_jobs: 2
-# the goal runs (params/sweeps/beyond-goals.yaml: dfm_plus and the faithful agent on report
-# seeds 0-4, 10,000 steps, evaluated at 5k and 10k), read from the same store
-preset_sweep_file: params/sweeps/beyond-goals.yaml
+# the goal runs of the preset as the code has it, version 2 (params/sweeps/beyond-goals-v2.yaml:
+# dfm_plus and the faithful agent on report seeds 0-4, 10,000 steps, evaluated at 5k and 10k;
+# version 1's are beyond-goals.yaml's), read from the same store
+preset_sweep_file: params/sweeps/beyond-goals-v2.yaml
 preset_variants:
   faithful: {fit_threads: 1}
-  dfm_plus: {agent: dfm_plus, fit_threads: 1}
+  dfm_plus: {agent: dfm_plus, preset: 2, fit_threads: 1}
 # how far ahead the agent must plan, with and without the value (params/sweeps/beyond-horizon.yaml:
 # CartPole, tuning seeds 100-102, 10,000 steps, horizons 3-40), read from the same store
 horizon_sweep_file: params/sweeps/beyond-horizon.yaml
@@ -59,8 +60,8 @@ choice_halves:
 choice_steps: [5000, 10000, 20000]
 choice_variants:
   ensemble + value: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, value: fitted, value_interval: 250}
-  preset (dfm_plus): {agent: dfm_plus, fit_threads: 1}
-  preset, discount 0.99: {agent: dfm_plus, fit_threads: 1, discount: 0.99}
-  preset + value, discount 0.99: {agent: dfm_plus, fit_threads: 1, discount: 0.99, value: fitted, value_interval: 250}
+  preset v1: {agent: dfm_plus, preset: 1, fit_threads: 1}
+  preset, discount 0.99: {agent: dfm_plus, preset: 1, fit_threads: 1, discount: 0.99}
+  preset + value, discount 0.99: {agent: dfm_plus, preset: 1, fit_threads: 1, discount: 0.99, value: fitted, value_interval: 250}
 choice_sweep_file: [params/sweeps/beyond-discrete-probe.yaml, params/sweeps/beyond-box-discount.yaml, params/sweeps/beyond-box-value.yaml]
-choice_cost_as: {+ pessimism + exploration: + pessimism, "preset, discount 0.99": preset (dfm_plus), "preset + value, discount 0.99": ensemble + value}
+choice_cost_as: {+ pessimism + exploration: + pessimism, "preset, discount 0.99": preset v1, "preset + value, discount 0.99": ensemble + value}

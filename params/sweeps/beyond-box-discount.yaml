@@ -11,7 +11,7 @@
 name: beyond-box-discount
 tasks: [Pendulum-v1, Swimmer-v5]
 agents:
-  dfm_plus: {fit_threads: 1, discount: 0.99}
+  dfm_plus: {preset: 1, fit_threads: 1, discount: 0.99}  # version 1: its runs are stored
 seeds: [100, 101, 102]
 steps: 20000
 store: results/beyond

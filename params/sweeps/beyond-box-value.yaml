@@ -13,7 +13,7 @@
 name: beyond-box-value
 tasks: [Pendulum-v1, Swimmer-v5]
 agents:
-  dfm_plus: {fit_threads: 1, discount: 0.99, value: fitted, value_interval: 250}
+  dfm_plus: {preset: 1, fit_threads: 1, discount: 0.99, value: fitted, value_interval: 250}  # version 1: its runs are stored
 seeds: [100, 101, 102]
 steps: 20000
 store: results/beyond

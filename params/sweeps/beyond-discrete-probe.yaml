@@ -15,7 +15,7 @@ name: beyond-discrete-probe
 # "Re-choosing the preset on all its tasks"; fml.analysis.tables.preset_choice).
 tasks: [CartPole-v1, fml/AcrobotHeight-v1, LunarLander-v3]
 agents:
-  dfm_plus: {fit_threads: 1}
+  dfm_plus: {preset: 1, fit_threads: 1}  # version 1: its runs are stored
   dfm:
     - {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, value: fitted, value_interval: 250}
 seeds: [100, 101, 102]

@@ -7,7 +7,7 @@
 name: beyond-goals-fresh
 tasks: [CartPole-v1]
 agents:
-  dfm_plus: {fit_threads: 1}
+  dfm_plus: {preset: 1, fit_threads: 1}  # version 1: its runs are stored
   dfm: {fit_threads: 1}
 seeds: [5, 6, 7, 8, 9]
 steps: 10000

@@ -7,7 +7,7 @@
 name: beyond-goals
 tasks: [CartPole-v1, Pendulum-v1]
 agents:
-  dfm_plus: {fit_threads: 1}
+  dfm_plus: {preset: 1, fit_threads: 1}  # version 1: its runs are stored
   dfm: {fit_threads: 1}
 seeds: [0, 1, 2, 3, 4]
 steps: 10000

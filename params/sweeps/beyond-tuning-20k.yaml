@@ -20,7 +20,7 @@ agents:
     - {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, pessimism: 1.0, optimism: 1.0}
   # the preset the 10k slice chose (its goal table is on report seeds: beyond-goals.yaml); here
   # beside the pieces it is made of, on all five tasks
-  dfm_plus: {fit_threads: 1}
+  dfm_plus: {preset: 1, fit_threads: 1}  # version 1: its runs are stored
 seeds: [100, 101, 102]
 steps: 20000
 store: results/beyond
