@@ -22,7 +22,7 @@ if [ "${1:-}" = estimate ]; then  # what the queue has left, file by file (no co
 fi
 core=${1:?core}
 deadline=${2:?deadline (HH:MM)}
-tag=${3:-beyond-v5}
+tag=${3:-beyond-v6}
 # (the queue, above: sweep file[:task]. The discrete half's rows first, LunarLander's being the
 # last it waits for, so that its re-choice, and then its 100k goal runs, need not wait for the
 # Swimmer's)

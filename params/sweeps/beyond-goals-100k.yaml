@@ -6,10 +6,13 @@
 # 10,000 rows, then a refit once the new rows reach 1% of all rows; docs/beyond-the-paper.md
 # "Growing refits for the 100k runs"): by benchmarks/piece_cost.py the preset's planning and
 # fitting is then ~0.4-0.5x the faithful agent's on the discrete tasks and ~0.84x on the Swimmer
-# (with the preset's fixed schedule 1.1x and 2.0x). Not started before the preset's halves are
-# re-chosen on all their tasks (docs/beyond-the-paper.md "Re-choosing the preset on all its
-# tasks"): the runs are the preset as it is then.
-#   STORE=results/beyond bash tools/paper_sweep.sh beyond-v4 params/sweeps/beyond-goals-100k.yaml \
+# (with the preset's fixed schedule 1.1x and 2.0x; those figures are version 1's). Each task's
+# runs start once its half is re-chosen on all its tasks (docs/beyond-the-paper.md "Re-choosing
+# the preset on all its tasks"), so that they are the preset as it is then: the Acrobot's and
+# LunarLander's from 2026-12-20 (version 2's discrete half, tag beyond-v6), the Swimmer's after
+# the box half's re-choice. The preset is pinned per task kind by what the runs were made with:
+# a later version that changes a half these runs used pins it here.
+#   STORE=results/beyond bash tools/paper_sweep.sh beyond-v6 params/sweeps/beyond-goals-100k.yaml \
 #     1 HH:MM --partial --tasks fml/AcrobotHeight-v1
 # The faithful agent is not run again here: its 100k runs on the same seeds are the paper sweep's
 # (results/paper, Table II's training return; they have no evaluation episodes).
