@@ -6,6 +6,7 @@
 #
 #   bash tools/beyond_queue.sh CORE DEADLINE [TAG]     e.g. bash tools/beyond_queue.sh 0 03:10
 #   bash tools/beyond_queue.sh estimate                 what is left, by --estimate
+#   QUEUE=goals bash tools/beyond_queue.sh CORE DEADLINE   the goal runs instead (below)
 #
 # Stop it gracefully with `kill -TERM <python pid>` (the running run checkpoints), then
 # `python -m fml carry save results/beyond` before committing results/beyond.
@@ -13,8 +14,14 @@ set -uo pipefail
 top=$(git rev-parse --show-toplevel)
 queue=(beyond-tuning-20k:LunarLander-v3 beyond-discrete-probe beyond-tuning-20k
        beyond-box-discount beyond-box-value)
+# QUEUE=goals: the goal runs of the preset's re-chosen discrete half (version 2: CartPole's 10k
+# runs, then the 100k runs of the Acrobot and LunarLander); the Swimmer's 100k runs wait for the
+# box half's re-choice, which the default queue's runs decide
+goals=(beyond-goals-v2 beyond-goals-100k:fml/AcrobotHeight-v1,LunarLander-v3)
+[ "${QUEUE:-choice}" = goals ] && queue=("${goals[@]}")
 if [ "${1:-}" = estimate ]; then  # what the queue has left, file by file (no compute)
-  for f in beyond-tuning-20k beyond-discrete-probe beyond-box-discount beyond-box-value; do
+  for f in beyond-tuning-20k beyond-discrete-probe beyond-box-discount beyond-box-value \
+           beyond-goals-v2 beyond-goals-100k; do
     "$top/.venv/bin/python" -m fml sweep "$top/params/sweeps/$f.yaml" \
       --store "$top/results/beyond" --estimate | grep -E "^sweep|^total|^in progress"
   done

@@ -12,7 +12,7 @@ store: results/beyond-smoke
 n_jobs: 1
 preset_variants:
   faithful: {population: 10, horizon: 5}
-  dfm_plus: {agent: dfm_plus, population: 10, horizon: 5, value_interval: 100, value_members: 5}
+  dfm_plus: {agent: dfm_plus, population: 10, horizon: 5, regressor_params: {n_estimators: 2}}
 preset_seeds: [0]
 horizons: [2, 5]
 horizon_base: {population: 10}
@@ -25,7 +25,7 @@ planners:
 planner_models:
   one tree: {}
   2 extra trees: {regressor: extra_trees, regressor_params: {n_estimators: 2}}
-shortfall_params: {population: 10, horizon: 5, value_interval: 100, value_members: 5}
+shortfall_params: {population: 10, horizon: 5, regressor_params: {n_estimators: 2}}
 shortfall_tasks: {CartPole-v1: 300}
 shortfall_episodes: 1
 shortfall_folder: results/beyond-smoke/shortfall
