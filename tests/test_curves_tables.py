@@ -294,10 +294,17 @@ def test_preset_rechoice_scores_each_half_on_its_own_tasks_and_waits_for_missing
     assert d.loc["x", "score"] == pytest.approx(0.5) and d.loc["y", "score"] == pytest.approx(0.5)
     assert d.loc["y", "cost"] == pytest.approx(5.0) and d.loc["x", "cost"] == pytest.approx(2.0)
     assert list(d.index[d["chosen"]]) == ["x"] and "d: chosen 'x'" in summary
+    assert "tied" not in summary  # y is over the default cost cap (3x): x won outright
+    # under a higher cap y is eligible: the summary says the tie-break decided, and against whom
+    _, tie_summary = preset_rechoice(ev, halves, cost_as={"y": "yy"}, cost_table=costs,
+                                     run_steps=100, growth=0.0, max_cost=10.0)  # fmt: skip
+    assert ("d: chosen 'x' (score 0.50, cost 2.00x); tied within 0.02 with 'y' (score 0.50, "
+            "cost 5.00x): the cheapest chosen") in tie_summary  # fmt: skip
     # the cost cap: y above it is not eligible
-    capped, _ = preset_rechoice(ev, halves, cost_as={"y": "yy"}, cost_table=costs,
-                                run_steps=100, growth=0.0, max_cost=4.0)  # fmt: skip
+    capped, capped_summary = preset_rechoice(ev, halves, cost_as={"y": "yy"}, cost_table=costs,
+                                             run_steps=100, growth=0.0, max_cost=4.0)  # fmt: skip
     assert not capped.set_index(["half", "candidate"]).loc[("d", "y"), "eligible"]
+    assert "tied" not in capped_summary
     # half c: the faithful agent has no runs on Q yet: scored on P, nothing chosen
     c = table[table.half == "c"].set_index("candidate")
     assert c.loc["y", "P"] == pytest.approx(1.0) and np.isnan(c.loc["y", "Q"])

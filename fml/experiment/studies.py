@@ -780,9 +780,16 @@ def preset_rechoice(
                              f"(score {lead['score'].iloc[0]:.2f})" if len(lead) else ""))  # fmt: skip
         else:
             pick = out.loc[out["chosen"], "candidate"]
-            notes.append(f"{half}: " + (f"chosen {pick.iloc[0]!r} (score "
-                         f"{out.loc[out['chosen'], 'score'].iloc[0]:.2f})" if len(pick)
-                         else "no eligible candidate"))  # fmt: skip
+            note = (f"chosen {pick.iloc[0]!r} (score {out.loc[out['chosen'], 'score'].iloc[0]:.2f}"
+                    f", cost {out.loc[out['chosen'], 'cost'].iloc[0]:.2f}x)" if len(pick)
+                    else "no eligible candidate")  # fmt: skip
+            elig = out[out["eligible"] & ~out["chosen"]]
+            tied = elig[elig["score"] >= out.loc[out["eligible"], "score"].max() - tie]
+            if len(pick) and len(tied):  # the tie-break decided: say against whom
+                note += (f"; tied within {tie} with " + ", ".join(
+                    f"{r.candidate!r} (score {r.score:.2f}, cost {r.cost:.2f}x)"
+                    for r in tied.itertuples()) + ": the cheapest chosen")  # fmt: skip
+            notes.append(f"{half}: {note}")
         out.insert(0, "half", half)
         frames.append(out[[*head, *goals]])
     table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=head)
