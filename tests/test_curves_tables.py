@@ -368,3 +368,33 @@ def test_preset_status_says_whether_a_chosen_half_is_the_preset_in_the_code():
                    "discrete: no choice yet; the preset stays as it is"]  # fmt: skip
     with pytest.raises(ConfigError, match="'unknown' is not among the variants"):
         preset_status(table([("box", "unknown", True)]), variants)
+
+
+def test_long_goal_runs_read_a_stored_sweep_with_its_swaps_beside_their_own_episodes(tmp_path):
+    """The notebook's 100k goals: the stored runs of a long sweep, read only (a run not made is
+    listed, not computed); each swapped evaluation has, as "as trained", the same episodes of
+    the run's own evaluation, so that the shortfall table pairs them."""
+    from fml.experiment import shortfall
+    from fml.experiment.studies import long_goal_runs
+    from fml.experiment.sweep import sweep
+
+    small = {"horizon": 5, "population": 10}
+    f = tmp_path / "long.yaml"
+    f.write_text("tasks: [CartPole-v1]\nagents: {dfm: {horizon: 5, population: 10}}\n"
+                 f"seeds: [0]\nsteps: 300\nstore: {tmp_path / 'st'}\n"
+                 "evaluate: {at: [150, 300], episodes: 2, swaps: [true simulator],"
+                 " swaps_at: [300], swaps_episodes: 1}\n")  # fmt: skip
+    ev, swaps, summary = long_goal_runs({"plus": small}, str(f), store=str(tmp_path / "st"))
+    assert ev.empty and swaps.empty and "1 to run" in summary  # nothing is computed here
+    sweep(str(f))
+    ev, swaps, summary = long_goal_runs({"plus": small}, str(f), store=str(tmp_path / "st"))
+    assert set(ev["agent"]) == {"plus"} and sorted(set(ev["step"])) == [150, 300]
+    assert len(ev) == 4 and "1 stored" in summary
+    assert sorted(swaps["condition"]) == ["as trained", "true simulator"]
+    own = swaps[swaps["condition"] == "as trained"].iloc[0]
+    first = ev[(ev["step"] == 300) & (ev["episode"] == own["episode"])].iloc[0]
+    assert own["return"] == first["return"] and own["agent"] == "plus"
+    table = shortfall.shortfall_table(swaps)
+    assert list(table["condition"]) == ["as trained", "true simulator"]
+    ev, swaps, summary = long_goal_runs({"plus": small}, "")
+    assert ev.empty and swaps.empty and "no long goal runs" in summary

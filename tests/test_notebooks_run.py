@@ -27,7 +27,8 @@ EXPECTED_FIGURES = {
     "04_beyond_the_paper": ["04_evaluation.png", "04_evaluation.csv", "04_training.csv",
                             "04_cost.csv", "04_preset.png", "04_preset.csv", "04_horizon.png",
                             "04_horizon.csv", "04_planners.png", "04_planners.csv",
-                            "04_shortfall.csv", "04_choice.csv", "04_choice.png"],
+                            "04_shortfall.csv", "04_choice.csv", "04_choice.png",
+                            "04_goals_100k.csv", "04_shortfall_100k.csv"],
     "05_build_it_yourself": ["05_learning_curve.png", "05_episodes.csv", "05_comparison.csv"],
 }  # fmt: skip
 
@@ -247,6 +248,11 @@ def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
                                    tuning_sweep_file=p["sweep_file"],
                                    sweep_file=p["preset_sweep_file"], compute=False)  # fmt: skip
     assert "20 runs" in summary  # 2 tasks x (dfm_plus, faithful) x report seeds 0-4
+    # the 100k goal runs: every run of their sweep is the notebook's variant, read only
+    from fml.experiment.studies import long_goal_runs
+
+    ev, _, summary = long_goal_runs(p["long_goal_variants"], p["long_goal_sweep_file"])
+    assert "15 runs" in summary and set(ev["agent"]) <= {"dfm_plus"}
     from fml.experiment.studies import planner_variants
 
     variants = planner_variants(p["planners"], p["planner_models"], base=p["planner_base"])

@@ -704,6 +704,36 @@ def preset_runs(
                          store=store, sweep_file=sweep_file, compute=compute, n_jobs=n_jobs)  # fmt: skip
 
 
+def long_goal_runs(
+    variants: Mapping[str, Mapping[str, Any]], sweep_file: str | Sequence[str] = "",
+    store: str = "results/beyond",
+) -> tuple[pd.DataFrame, pd.DataFrame, str]:  # fmt: skip
+    """The stored runs of a sweep too long to run from a notebook (``sweep_file``, e.g.
+    ``params/sweeps/beyond-goals-100k.yaml``: the preset's 100k-step goal runs, hours each;
+    ``python -m fml sweep FILE`` makes them), read only: ``(evaluations, swaps, summary)``.
+    ``evaluations`` as :func:`ablation_runs` gives them (the variant's label in ``agent``);
+    ``swaps`` in :func:`fml.experiment.shortfall.shortfall_table`'s input form: each run's
+    swapped evaluations (``evaluate.swaps``) with, as ``as trained``, the same episodes of its
+    own evaluation at the same steps. The summary lists the runs still to make (and those
+    checkpointed part-way). With no ``sweep_file``: empty tables and a line saying so."""
+    from fml.experiment.evaluation import COLUMNS, SWAP_COLUMNS
+    from fml.experiment.store import ResultsStore
+
+    if not _sweep_files(sweep_file):
+        return (pd.DataFrame(columns=[*COLUMNS, "run_id"]), pd.DataFrame(columns=SWAP_COLUMNS),
+                "no long goal runs at this scale (long_goal_sweep_file is empty)")  # fmt: skip
+    _, ev, _, summary = ablation_runs(variants, [], [], 0, [], store=store,
+                                      sweep_file=sweep_file, compute=False)  # fmt: skip
+    ids = sorted(set(ev["run_id"])) if len(ev) else []
+    swaps = ResultsStore(store).load_swaps(ids) if ids else pd.DataFrame(columns=SWAP_COLUMNS)
+    if len(swaps):
+        swaps["agent"] = swaps["run_id"].map(dict(zip(ev["run_id"], ev["agent"], strict=False)))
+        key = ["run_id", "step", "episode"]
+        own = ev.merge(swaps[key].drop_duplicates(), on=key).assign(condition="as trained")
+        swaps = pd.concat([own, swaps], ignore_index=True)[SWAP_COLUMNS]
+    return ev, swaps, summary
+
+
 def preset_rechoice(
     evaluations: pd.DataFrame, halves: Mapping[str, Mapping[str, float]],
     baseline: str = "faithful", steps: Sequence[int] | None = None,

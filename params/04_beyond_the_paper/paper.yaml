@@ -22,6 +22,11 @@ preset_sweep_file: params/sweeps/beyond-goals-v2.yaml
 preset_variants:
   faithful: {fit_threads: 1}
   dfm_plus: {agent: dfm_plus, preset: 2, fit_threads: 1}
+# the 100k goal runs (params/sweeps/beyond-goals-100k.yaml: dfm_plus with growing refits on
+# report seeds 0-4, evaluated at 20k, 50k and 100k, with swaps at 100k), read only
+long_goal_sweep_file: params/sweeps/beyond-goals-100k.yaml
+long_goal_variants:
+  dfm_plus: {agent: dfm_plus, fit_threads: 1, refit: growing, refit_growth: 0.01}
 # how far ahead the agent must plan, with and without the value (params/sweeps/beyond-horizon.yaml:
 # CartPole, tuning seeds 100-102, 10,000 steps, horizons 3-40), read from the same store
 horizon_sweep_file: params/sweeps/beyond-horizon.yaml
