@@ -11,33 +11,39 @@
 # Stop it gracefully with `kill -TERM <python pid>` (the running run checkpoints), then
 # `python -m fml carry save results/beyond` before committing results/beyond.
 set -uo pipefail
-top=$(git rev-parse --show-toplevel)
-queue=(beyond-tuning-20k:LunarLander-v3 beyond-discrete-probe beyond-tuning-20k
-       beyond-box-discount beyond-box-value)
-# QUEUE=goals: the goal runs of the preset's re-chosen discrete half (version 2: CartPole's 10k
-# runs, then the 100k runs of the Acrobot and LunarLander); the Swimmer's 100k runs wait for the
-# box half's re-choice, which the default queue's runs decide
-goals=(beyond-goals-v2 beyond-goals-100k:fml/AcrobotHeight-v1,LunarLander-v3)
-[ "${QUEUE:-choice}" = goals ] && queue=("${goals[@]}")
-if [ "${1:-}" = estimate ]; then  # what the queue has left, file by file (no compute)
-  for f in beyond-tuning-20k beyond-discrete-probe beyond-box-discount beyond-box-value \
-           beyond-goals-v2 beyond-goals-100k; do
-    "$top/.venv/bin/python" -m fml sweep "$top/params/sweeps/$f.yaml" \
-      --store "$top/results/beyond" --estimate | grep -E "^sweep|^total|^in progress"
+# (the whole script is one function, read before it runs: bash reads a script as it goes, so an
+# edit of a running queue's file would otherwise run from the wrong place)
+main() {
+  top=$(git rev-parse --show-toplevel)
+  queue=(beyond-tuning-20k:LunarLander-v3 beyond-discrete-probe beyond-tuning-20k
+         beyond-box-discount beyond-box-value)
+  # QUEUE=goals: the goal runs of the preset's re-chosen discrete half (version 2: CartPole's 10k
+  # runs, then the 100k runs of the Acrobot and LunarLander); the Swimmer's 100k runs wait for the
+  # box half's re-choice, which the default queue's runs decide
+  goals=(beyond-goals-v2 beyond-goals-100k:fml/AcrobotHeight-v1,LunarLander-v3)
+  [ "${QUEUE:-choice}" = goals ] && queue=("${goals[@]}")
+  if [ "${1:-}" = estimate ]; then  # what the queue has left, file by file (no compute)
+    for f in beyond-tuning-20k beyond-discrete-probe beyond-box-discount beyond-box-value \
+             beyond-goals-v2 beyond-goals-100k; do
+      "$top/.venv/bin/python" -m fml sweep "$top/params/sweeps/$f.yaml" \
+        --store "$top/results/beyond" --estimate | grep -E "^sweep|^total|^in progress"
+    done
+    exit 0
+  fi
+  core=${1:?core}
+  deadline=${2:?deadline (HH:MM)}
+  tag=${3:-beyond-v6}
+  # (the queue, above: sweep file[:task]. The discrete half's rows first, LunarLander's being the
+  # last it waits for, so that its re-choice, and then its 100k goal runs, need not wait for the
+  # Swimmer's)
+  for entry in "${queue[@]}"; do
+    f=${entry%%:*}
+    only=()
+    [ "$f" != "$entry" ] && only=(--tasks "${entry#*:}")
+    STORE=results/beyond bash "$top/tools/paper_sweep.sh" "$tag" "$top/params/sweeps/$f.yaml" \
+      "$core" "$deadline" --partial "${only[@]}" || echo "$entry: sweep exited with $?"
+    [ "$(date +%H:%M)" \< "$deadline" ] || break
   done
-  exit 0
-fi
-core=${1:?core}
-deadline=${2:?deadline (HH:MM)}
-tag=${3:-beyond-v6}
-# (the queue, above: sweep file[:task]. The discrete half's rows first, LunarLander's being the
-# last it waits for, so that its re-choice, and then its 100k goal runs, need not wait for the
-# Swimmer's)
-for entry in "${queue[@]}"; do
-  f=${entry%%:*}
-  only=()
-  [ "$f" != "$entry" ] && only=(--tasks "${entry#*:}")
-  STORE=results/beyond bash "$top/tools/paper_sweep.sh" "$tag" "$top/params/sweeps/$f.yaml" \
-    "$core" "$deadline" --partial "${only[@]}" || echo "$entry: sweep exited with $?"
-  [ "$(date +%H:%M)" \< "$deadline" ] || break
-done
+}
+main "$@"
+exit $?
