@@ -387,7 +387,9 @@ def test_long_goal_runs_read_a_stored_sweep_with_its_swaps_beside_their_own_epis
     ev, swaps, summary = long_goal_runs({"plus": small}, str(f), store=str(tmp_path / "st"))
     assert ev.empty and swaps.empty and "1 to run" in summary  # nothing is computed here
     sweep(str(f))
-    ev, swaps, summary = long_goal_runs({"plus": small}, str(f), store=str(tmp_path / "st"))
+    # the notebook's own store is another folder: both tables come from the sweep file's store
+    # (the swaps were once read from the notebook's, and the 100k shortfall table came out empty)
+    ev, swaps, summary = long_goal_runs({"plus": small}, str(f), store=str(tmp_path / "nb"))
     assert set(ev["agent"]) == {"plus"} and sorted(set(ev["step"])) == [150, 300]
     assert len(ev) == 4 and "1 stored" in summary
     assert sorted(swaps["condition"]) == ["as trained", "true simulator"]

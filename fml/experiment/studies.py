@@ -715,17 +715,22 @@ def long_goal_runs(
     ``swaps`` in :func:`fml.experiment.shortfall.shortfall_table`'s input form: each run's
     swapped evaluations (``evaluate.swaps``) with, as ``as trained``, the same episodes of its
     own evaluation at the same steps. The summary lists the runs still to make (and those
-    checkpointed part-way). With no ``sweep_file``: empty tables and a line saying so."""
+    checkpointed part-way). With no ``sweep_file``: empty tables and a line saying so.
+    Both tables are read from the sweep file's own store (as :func:`ablation_runs` reads
+    them), whatever ``store`` says: the notebook's ``store`` is where it computes."""
+    from fml.experiment.config import load_sweep
     from fml.experiment.evaluation import COLUMNS, SWAP_COLUMNS
     from fml.experiment.store import ResultsStore
 
-    if not _sweep_files(sweep_file):
+    files = _sweep_files(sweep_file)
+    if not files:
         return (pd.DataFrame(columns=[*COLUMNS, "run_id"]), pd.DataFrame(columns=SWAP_COLUMNS),
                 "no long goal runs at this scale (long_goal_sweep_file is empty)")  # fmt: skip
     _, ev, _, summary = ablation_runs(variants, [], [], 0, [], store=store,
                                       sweep_file=sweep_file, compute=False)  # fmt: skip
     ids = sorted(set(ev["run_id"])) if len(ev) else []
-    swaps = ResultsStore(store).load_swaps(ids) if ids else pd.DataFrame(columns=SWAP_COLUMNS)
+    runs_store = ResultsStore(load_sweep(files[0]).store)
+    swaps = runs_store.load_swaps(ids) if ids else pd.DataFrame(columns=SWAP_COLUMNS)
     if len(swaps):
         swaps["agent"] = swaps["run_id"].map(dict(zip(ev["run_id"], ev["agent"], strict=False)))
         key = ["run_id", "step", "episode"]
