@@ -170,6 +170,22 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_model_error(args: argparse.Namespace) -> int:
+    from fml.experiment.checkpoint import read
+    from fml.experiment.shortfall import model_error_study, model_error_summary, sweep_params
+
+    params = parse_assignments(args.set)
+    if args.sweep:
+        head, _ = read(Path(args.checkpoint))
+        params = {**sweep_params(args.sweep, head["run_id"]), **params}
+    errors, line = model_error_study(args.checkpoint, params, args.episodes, args.horizon,
+                                     args.max_starts, args.folder)  # fmt: skip
+    print(line)
+    depths = sorted({1, 10, int(errors["depth"].max())})
+    print(model_error_summary(errors, depths).round(3).to_string(index=False))
+    return 0
+
+
 def _cmd_shortfall(args: argparse.Namespace) -> int:
     from fml.experiment.shortfall import CONDITIONS, shortfall_study, shortfall_table
 
@@ -375,6 +391,20 @@ def build_parser() -> argparse.ArgumentParser:
                    help="where the tables are kept (default results/beyond/shortfall)")  # fmt: skip
     f.add_argument("--quiet", action="store_true", help="no progress bar")
     f.set_defaults(func=_cmd_shortfall)
+    g = sub.add_parser("model-error", help="a DFM run's model at a checkpoint: its open-loop "
+                       "error along the run's own evaluation episodes (docs/beyond-the-paper.md)")  # fmt: skip
+    g.add_argument("checkpoint", help="a checkpoint file: <store>/.checkpoints/<run_id>/"
+                   "checkpoint-*.pkl, or a carried <store>/carry/<run_id>/*.pkl.xz")  # fmt: skip
+    g.add_argument("--sweep", help="the sweep file that made the run (its parameters)")
+    g.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="agent parameter (the run's; --sweep gives them)")  # fmt: skip
+    g.add_argument("--episodes", type=int, default=3, help="episodes played (default 3)")
+    g.add_argument("--horizon", type=int, help="rollout depth (default: the planner's horizon)")
+    g.add_argument("--max-starts", type=int, default=200,
+                   help="start steps rolled from (default 200)")  # fmt: skip
+    g.add_argument("--folder", default="results/beyond/shortfall",
+                   help="where the table is kept (default results/beyond/shortfall)")  # fmt: skip
+    g.set_defaults(func=_cmd_model_error)
     w = sub.add_parser("sweep", help="run or resume a sweep from a params file")
     w.add_argument("file", help="sweep params file (YAML)")
     w.add_argument("--store", help="results folder (default: the file's 'store' or results/)")

@@ -1,5 +1,6 @@
 """Why a trained agent falls short: the same agent evaluated with one part swapped."""
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -109,3 +110,98 @@ def test_a_kept_table_is_read_only_for_the_config_it_was_computed_from(tmp_path,
     assert "kept" in summary and "not kept" not in summary  # its box half is version 1's
     _, summary = study("CartPole-v1")
     assert calls[-1] == "CartPole-v1" and len(calls) == 3 and "computed" in summary
+
+
+# -- the model's part, measured directly: a run's checkpoint, its model along its own path --------
+SMALL_PLUS = {"population": 8, "horizon": 6, "regressor": "extra_trees",
+              "regressor_params": {"n_estimators": 3}}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def checkpointed(tmp_path_factory):
+    """A run's checkpoint at step 300 (a carried, compressed copy of it too) and the run."""
+    import lzma
+
+    from interrupt import interrupted
+
+    from fml.experiment import checkpoint
+
+    folder = tmp_path_factory.mktemp("ck")
+    spec = prepare("dfm", "CartPole-v1", 600, 3, SMALL_PLUS, evaluate_at=[600],
+                   evaluate_episodes=2)  # fmt: skip
+    interrupted(spec, folder, 300, 400)
+    path = [p for p in checkpoint.checkpoints(folder) if checkpoint.checkpoint_step(p) == 300][0]
+    carried = folder / (path.name + ".xz")
+    carried.write_bytes(lzma.compress(path.read_bytes()))
+    return spec, path, carried
+
+
+def test_a_checkpoints_agent_is_the_runs_agent_at_that_step(checkpointed):
+    """load_checkpoint rebuilds the agent of step 300: its model predicts what a run cut at
+    300 steps predicts (a DFM run does not depend on its budget), from the checkpoint file
+    and from its carried copy alike; other parameters are an error naming both runs."""
+    from fml.experiment.saved import load_checkpoint
+
+    spec, path, carried = checkpointed
+    short = run(prepare("dfm", "CartPole-v1", 300, 3, SMALL_PLUS), keep_agent=True).agent
+    for p in (path, carried):
+        agent, info = load_checkpoint(p, SMALL_PLUS)
+        assert info == {"run_id": spec.run_id, "task": "CartPole-v1", "agent": "dfm",
+                        "seed": 3, "step": 300}  # fmt: skip
+        assert agent.model.n == short.model.n == 300
+        X = short.model.X
+        assert (agent.model.predict_targets(X) == short.model.predict_targets(X)).all()
+    with pytest.raises(ConfigError, match=f"make run .* of run {spec.run_id}"):
+        load_checkpoint(path, {**SMALL_PLUS, "horizon": 7})
+
+
+def test_model_error_at_depth_one_is_the_models_one_step_error(checkpointed):
+    """The open-loop error along the played episodes at depth 1, against the model's own
+    one-step predictions (predict_targets, not the rollout kernel) on the same recorded
+    steps, normalised by the std of the model's own training states."""
+    from fml.envs import make_env
+    from fml.experiment.recorder import TrajectoryRecorder
+    from fml.experiment.saved import evaluate, load_checkpoint
+    from fml.experiment.shortfall import model_error
+    from fml.models.evaluation import history_at
+
+    spec, path, _ = checkpointed
+    agent, _ = load_checkpoint(path, SMALL_PLUS)
+    errors, played = model_error(agent, "CartPole-v1", 2, 5, horizon=4, max_starts=10**6)
+    assert sorted(set(errors["depth"])) == [1, 2, 3, 4] and len(played) == 2
+    env = TrajectoryRecorder(make_env("CartPole-v1", seed=5))
+    again = evaluate(agent, "CartPole-v1", 2, 5, env=env)
+    assert list(again["return"]) == list(played["return"])  # deterministic, learns nothing
+    m = agent.model
+    scale = m.X[:, :4].std(axis=0) if m.memory == 1 else m.X[:, 4:8].std(axis=0)
+    err = []
+    for tr in env.trajectories:
+        for t in range(tr.length - 4 + 1):
+            x = m.features(history_at(tr, t, m.memory), tr.actions[t][None])
+            nxt = tr.obs[t] + m.predict_targets(x)[0, :4]
+            err.append(np.abs(nxt - tr.obs[t + 1]) / scale)
+    want = np.mean(err, axis=0)
+    got = errors[errors["depth"] == 1].set_index("target")["normalised"]
+    np.testing.assert_allclose([got[f"s{j}"] for j in range(4)], want, rtol=1e-9)
+    assert got["state"] == pytest.approx(want.mean(), rel=1e-9)
+
+
+def test_model_error_study_keeps_its_table_and_reads_it_back(checkpointed, tmp_path):
+    from fml.experiment.shortfall import kept_model_errors, model_error_study, model_error_summary
+
+    spec, path, _ = checkpointed
+    folder = str(tmp_path / "kept")
+    errors, line = model_error_study(str(path), SMALL_PLUS, episodes=1, horizon=3,
+                                     folder=folder, compute=False)  # fmt: skip
+    assert errors.empty and "not computed yet" in line
+    errors, line = model_error_study(str(path), SMALL_PLUS, episodes=1, horizon=3, folder=folder)
+    assert f"{spec.run_id}__model_error__300" in line
+    again, _ = model_error_study(str(path), {"oops": 1}, episodes=1, horizon=3, folder=folder)
+    pd.testing.assert_frame_equal(again, kept_model_errors(folder))  # read, not recomputed
+    summary = model_error_summary(again, [1, 3])
+    assert list(summary["run_id"]) == [spec.run_id] and list(summary["step"]) == [300]
+    assert summary["state at 3"].iloc[0] >= 0 and "reward at 1" in summary
+    with pytest.raises(ConfigError, match="not a forward-model agent"):
+        from fml.experiment.shortfall import model_error
+
+        model_error(object(), "CartPole-v1")

@@ -32,6 +32,7 @@ import hashlib
 import importlib
 import io
 import json
+import lzma
 import os
 import pickle
 import random
@@ -206,12 +207,16 @@ def write(folder: Path, step: int, header: dict[str, Any], payload: bytes) -> Pa
 
 
 def read(path: Path) -> tuple[dict[str, Any], bytes]:
-    """``(header, payload)`` of one checkpoint; :class:`CheckpointError` if torn or unreadable."""
+    """``(header, payload)`` of one checkpoint; :class:`CheckpointError` if torn or unreadable.
+    A carried one (``.pkl.xz``, :mod:`fml.experiment.carry`) is decompressed first."""
+    path = Path(path)
     try:
-        with open(path, "rb") as fh:
-            head = json.loads(fh.readline())
-            payload = fh.read()
-    except (OSError, ValueError) as exc:
+        raw = path.read_bytes()
+        if path.suffix == ".xz":
+            raw = lzma.decompress(raw)
+        line, _, payload = raw.partition(b"\n")
+        head = json.loads(line)
+    except (OSError, ValueError, lzma.LZMAError) as exc:
         raise CheckpointError(f"{path}: unreadable ({exc})") from exc
     if head.get("format") != FORMAT:
         raise CheckpointError(f"{path}: format {head.get('format')!r}, expected {FORMAT}")

@@ -126,16 +126,57 @@ def load_run(run_dir: str | Path, env: Any = None) -> tuple[Any, dict[str, Any]]
     return restore_agent(agent, run_dir / "agent"), meta
 
 
-def evaluate(agent: Any, task: str, episodes: int, seed: int = 0) -> pd.DataFrame:
-    """``episodes`` deterministic episodes of ``agent`` on ``task`` (a fresh environment; the
-    first reset seeded with ``seed``), acting through ``predict`` without learning. Returns one
-    row per episode: ``episode, return, length``."""
+def load_checkpoint(
+    path: str | Path, params: dict[str, Any] | None = None
+) -> tuple[Any, dict[str, Any]]:
+    """The agent of a training run's checkpoint, as it was at the checkpoint's step, and
+    ``{run_id, task, agent, seed, step}``. ``path``: a checkpoint file
+    (``<store>/.checkpoints/<run_id>/checkpoint-*.pkl``) or a carried one (``.pkl.xz``,
+    :mod:`fml.experiment.carry`). ``params``: the run's agent parameters (as its sweep gives
+    them); the run they make must be the checkpoint's (a :class:`ConfigError` naming both run
+    ids otherwise, before the agent is rebuilt). The agent is bound to a fresh environment of
+    the run's task; its trees are grown again from its rows, as on resuming."""
+    from fml.agents import make_agent
+    from fml.envs import make_env
+    from fml.experiment import checkpoint
+    from fml.experiment.train import agent_rng, prepare
+    from fml.settings import ConfigError
+
+    head, payload = checkpoint.read(Path(path))
+    ident = head.get("identity", {})
+    try:
+        task, agent_name, steps = ident["task"], ident["agent"], int(ident["steps"])
+    except (KeyError, TypeError, ValueError):
+        raise ConfigError(f"{path}: not a training run's checkpoint (no run identity)") from None
+    ev = ident.get("evaluation") or {}  # a run's evaluations are part of its identity
+    spec = prepare(agent_name, task, steps, int(head["seed"]), params,
+                   evaluate_at=ev.get("at"), evaluate_episodes=ev.get("episodes", 10),
+                   evaluate_swaps=ev.get("swaps", ()), evaluate_swaps_at=ev.get("swaps_at", ()),
+                   evaluate_swaps_episodes=ev.get("swaps_episodes", 0))  # fmt: skip
+    if spec.run_id != head["run_id"]:
+        raise ConfigError(f"{path}: the parameters {dict(params or {})} make run {spec.run_id}, "
+                          f"the checkpoint is of run {head['run_id']} (give the parameters "
+                          "its sweep file gives it)")  # fmt: skip
+    env = make_env(spec.task, seed=spec.seed)
+    fresh = make_agent(spec.agent, env, agent_rng(spec.seed), spec.config)
+    state = checkpoint.loads(payload, env)
+    agent = fresh.restore_checkpoint(state["agent"])
+    info = {"run_id": spec.run_id, "task": spec.task, "agent": spec.agent, "seed": spec.seed,
+            "step": int(head["step"])}  # fmt: skip
+    return agent, info
+
+
+def evaluate(agent: Any, task: str, episodes: int, seed: int = 0, env: Any = None) -> pd.DataFrame:
+    """``episodes`` deterministic episodes of ``agent`` on ``task`` (a fresh environment, or
+    ``env``, e.g. wrapped to record the episodes; the first reset seeded with ``seed``),
+    acting through ``predict`` without learning. Returns one row per episode: ``episode,
+    return, length``."""
     from fml.envs import make_env
     from fml.experiment.train import check_seed, check_steps
 
     check_steps(episodes, "episodes")
     seed = check_seed(seed)
-    env = make_env(task, seed=seed)
+    env = make_env(task, seed=seed) if env is None else env
     state = agent.acting_state(1, seed=seed) if hasattr(agent, "acting_state") else None
     rows = []
     try:

@@ -19,6 +19,11 @@ The gap from ``as trained`` to ``true simulator`` is what the model costs, to ``
 what more search would buy on the model, and ``true simulator + planner x4`` how far the planner
 is from the task's best on the true dynamics. Tasks whose state cannot be set from an observation (LunarLander)
 have no ``true simulator`` row.
+
+There the model's part is measured directly instead (:func:`model_error`, ``python -m fml
+model-error CHECKPOINT``): the agent of a run's checkpoint plays some of the run's evaluation
+episodes, and its model is rolled open-loop along them with the actions it took, against what
+the task did, the states and the reward at each depth of the planner's horizon.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -209,3 +215,137 @@ def shortfall_study(
         frames.append(df)
     out = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=COLUMNS)
     return out, "\n".join(lines)
+
+
+def model_error(
+    agent: Any, task: str, episodes: int = 3, seed: int = 0, horizon: int | None = None,
+    max_starts: int = 200,
+) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
+    """How far a trained forward-model agent's own model is from the task along the agent's
+    own path: play ``episodes`` deterministic evaluation episodes (the first reset seeded
+    ``seed``; the model learns nothing from them), then roll the model open-loop with the
+    recorded actions from up to ``max_starts`` of their steps, ``1..horizon`` deep (default:
+    its planner's horizon), against what the task did
+    (:func:`fml.models.evaluation.open_loop_error`). Where the simulator cannot stand in for
+    the model (LunarLander), this is the model's part of a shortfall, measured directly.
+
+    Returns ``(errors, played)``: ``errors`` as ``open_loop_error`` gives it (``depth``,
+    ``target`` ``s0..``/``state``/``reward``, ``error``, ``normalised``), each state dimension
+    normalised by its standard deviation over the agent's own training states (what the model
+    was fitted on), ``state`` the mean over dimensions, the reward by the played rewards' std;
+    ``played``: ``episode, return, length`` of the episodes played."""
+    from fml.envs import make_env
+    from fml.experiment.recorder import TrajectoryRecorder
+    from fml.experiment.saved import evaluate
+    from fml.models.evaluation import open_loop_error
+
+    model = getattr(agent, "model", None)
+    if model is None or not hasattr(model, "rollout"):
+        raise ConfigError(f"{type(agent).__name__}: not a forward-model agent (no model)")
+    horizon = int(agent.config.planner_config.horizon if horizon is None else horizon)
+    if horizon < 1:
+        raise ConfigError(f"horizon must be >= 1, got {horizon}")
+    env = TrajectoryRecorder(make_env(task, seed=seed))
+    try:
+        played = evaluate(agent, task, episodes, seed, env=env)
+    finally:
+        env.close()
+    long = [tr for tr in env.trajectories if tr.length >= horizon]
+    if not long:
+        raise ValueError(f"no played episode is {horizon} steps long "
+                         f"(lengths {[tr.length for tr in env.trajectories]})")  # fmt: skip
+    D, m = model.obs_dim, model.memory
+    scale = model.X[:, (m - 1) * D : m * D].std(axis=0)  # the current state of each row
+    errors = open_loop_error(model, long, horizon, scale=scale, max_starts=max_starts,
+                             rng=np.random.default_rng(seed))  # fmt: skip
+    return errors, played
+
+
+def sweep_params(sweep_file: str, run_id: str) -> dict[str, Any]:
+    """The agent parameters that ``sweep_file`` gives run ``run_id`` (a :class:`ConfigError`
+    naming the file if it has no such run)."""
+    from fml.experiment.config import load_sweep
+
+    for req in load_sweep(sweep_file).runs:
+        if req.run_id == run_id:
+            return dict(req.params)
+    raise ConfigError(f"{sweep_file}: no run {run_id} in this sweep (give the sweep file that "
+                      "made it, or its parameters with --set)")  # fmt: skip
+
+
+MODEL_ERROR_DEPTHS = (1, 10, 40)
+"""The depths :func:`model_error_summary` reports (the faithful agent's horizon is 40)."""
+
+
+def model_error_study(
+    checkpoint_path: str, params: Mapping[str, Any] | None = None, episodes: int = 3,
+    horizon: int | None = None, max_starts: int = 200,
+    folder: str = "results/beyond/shortfall", compute: bool = True,
+) -> tuple[pd.DataFrame, str]:  # fmt: skip
+    """:func:`model_error` of the agent in a run's checkpoint
+    (:func:`fml.experiment.saved.load_checkpoint`, with the run's ``params``) on the first
+    ``episodes`` start states of the run's own evaluations, kept in ``folder`` as
+    ``<run_id>__model_error__<step>.csv`` with the facts it was computed from beside it (read
+    back, not computed again, when they match). Returns the errors with ``task, run_id, seed,
+    step`` columns, and a line saying what was measured."""
+    from fml.analysis.tables import load_frame, save_frame
+    from fml.experiment.checkpoint import read
+    from fml.experiment.evaluation import SEED_OFFSET
+    from fml.experiment.saved import load_checkpoint
+    from fml.experiment.train import check_steps
+
+    check_steps(episodes, "episodes")
+    head, _ = read(Path(checkpoint_path))
+    name = f"{head['run_id']}__model_error__{int(head['step'])}"
+    facts = {"run_id": head["run_id"], "step": int(head["step"]), "episodes": int(episodes),
+             "horizon": horizon, "max_starts": int(max_starts)}  # fmt: skip
+    kept = load_frame(name, folder, facts)
+    if kept is None:
+        if not compute:
+            return pd.DataFrame(), f"{name}: not computed yet (python -m fml model-error)"
+        agent, info = load_checkpoint(checkpoint_path, dict(params or {}))
+        errors, played = model_error(agent, info["task"], episodes, info["seed"] + SEED_OFFSET,
+                                     horizon, max_starts)  # fmt: skip
+        for k in ("step", "seed", "run_id", "task"):
+            errors.insert(0, k, info[k])
+        returns = [round(float(r), 1) for r in played["return"]]
+        save_frame(errors, name, folder, "", {**facts, "returns": returns})
+        kept = errors
+    depth = int(kept["depth"].max())
+    s = kept[(kept["target"] == "state") & (kept["depth"] == depth)]["normalised"].iloc[0]
+    r = kept[(kept["target"] == "reward") & (kept["depth"] == 1)]["normalised"].iloc[0]
+    return kept, (f"{name}: normalised open-loop error {s:.3f} (state, depth {depth}), "
+                  f"{r:.3f} (reward, depth 1)")  # fmt: skip
+
+
+def model_error_summary(errors: pd.DataFrame, depths: Sequence[int] = MODEL_ERROR_DEPTHS
+                        ) -> pd.DataFrame:  # fmt: skip
+    """One row per run of :func:`model_error_study`'s tables: the normalised open-loop error of
+    the state (mean over dimensions) and of the reward at ``depths``, and the supported horizon
+    (the deepest step whose state error stays below 0.5 of a standard deviation)."""
+    from fml.analysis.model_error import supported_horizon
+
+    cols = ["task", "run_id", "seed", "step"]
+    names = [f"{t} at {d}" for t in ("state", "reward") for d in depths]
+    rows = []
+    for key, e in errors.groupby(cols, sort=True) if len(errors) else []:
+        row = dict(zip(cols, key, strict=True))
+        for t in ("state", "reward"):
+            for d in depths:
+                v = e[(e["target"] == t) & (e["depth"] == d)]["normalised"]
+                row[f"{t} at {d}"] = float(v.iloc[0]) if len(v) else np.nan
+        row["supported_horizon"] = supported_horizon(e)
+        rows.append(row)
+    return pd.DataFrame(rows, columns=[*cols, *names, "supported_horizon"])
+
+
+def kept_model_errors(folder: str = "results/beyond/shortfall") -> pd.DataFrame:
+    """Every table :func:`model_error_study` kept in ``folder``, concatenated (empty if none, or
+    if ``folder`` is empty)."""
+    from fml.analysis.tables import resolve_folder
+
+    paths = sorted(resolve_folder(folder).glob("*__model_error__*.csv")) if folder else []
+    if not paths:
+        return pd.DataFrame(columns=["task", "run_id", "seed", "step", "depth", "target",
+                                     "error", "normalised"])  # fmt: skip
+    return pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)

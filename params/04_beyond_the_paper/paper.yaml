@@ -27,6 +27,9 @@ preset_variants:
 long_goal_sweep_file: params/sweeps/beyond-goals-100k.yaml
 long_goal_variants:
   dfm_plus: {agent: dfm_plus, fit_threads: 1, refit: growing, refit_growth: 0.01}
+# their models along their own evaluation episodes, measured from a checkpoint near 100k
+# (python -m fml model-error CHECKPOINT --sweep params/sweeps/beyond-goals-100k.yaml), read only
+long_goal_model_error_folder: results/beyond/shortfall
 # how far ahead the agent must plan, with and without the value (params/sweeps/beyond-horizon.yaml:
 # CartPole, tuning seeds 100-102, 10,000 steps, horizons 3-40), read from the same store
 horizon_sweep_file: params/sweeps/beyond-horizon.yaml
