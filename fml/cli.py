@@ -178,8 +178,10 @@ def _cmd_model_error(args: argparse.Namespace) -> int:
     if args.sweep:
         head, _ = read(Path(args.checkpoint))
         params = {**sweep_params(args.sweep, head["run_id"]), **params}
+    fields = parse_assignments(args.refit)
+    refits = {", ".join(args.refit): fields} if fields else None
     errors, line = model_error_study(args.checkpoint, params, args.episodes, args.horizon,
-                                     args.max_starts, args.folder)  # fmt: skip
+                                     args.max_starts, args.folder, refits=refits)  # fmt: skip
     print(line)
     depths = sorted({1, 10, int(errors["depth"].max())})
     print(model_error_summary(errors, depths).round(3).to_string(index=False))
@@ -398,6 +400,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--sweep", help="the sweep file that made the run (its parameters)")
     g.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="agent parameter (the run's; --sweep gives them)")  # fmt: skip
+    g.add_argument("--refit", action="append", metavar="KEY=VALUE",
+                   help="also a model of other settings (ModelConfig fields, e.g. "
+                   "reward_from=transition) fitted on the same rows, along the same path")  # fmt: skip
     g.add_argument("--episodes", type=int, default=3, help="episodes played (default 3)")
     g.add_argument("--horizon", type=int, help="rollout depth (default: the planner's horizon)")
     g.add_argument("--max-starts", type=int, default=200,

@@ -158,3 +158,85 @@ def test_a_pickled_model_packs_its_trees_again():
     restored = DecomposedForwardModel.__new__(DecomposedForwardModel)
     restored.__setstate__(old)
     np.testing.assert_array_equal(restored.predict_targets(X), want)
+
+
+@pytest.mark.parametrize("regressor", ["tree", "extra_trees"])
+@pytest.mark.parametrize("target", ["delta", "absolute"])
+def test_reward_from_the_transition_reads_the_predicted_change(regressor, target):
+    """reward_from="transition": the reward's regressor is fitted on the inputs and the step's
+    recorded change of state, and a rollout feeds it the change just predicted: the compiled
+    kernel against sklearn's own predict on those inputs, step by step (the members' mean and
+    each plan's member alike); the states are the plain model's, bit for bit."""
+    import copy
+    import dataclasses
+    import pickle
+
+    from fml.agents import make_agent
+    from fml.envs import make_env
+    from fml.models import trees
+
+    params = {"population": 10, "horizon": 5, "regressor": regressor, "target": target,
+              "regressor_params": {"n_estimators": 3} if regressor != "tree" else {}}  # fmt: skip
+    env = make_env("Pendulum-v1", seed=0)
+    agent = make_agent("dfm", env, 0, {**params, "reward_from": "transition"})
+    env.reset(seed=0)
+    agent.learn(300)
+    model = agent.model
+    plain = copy.deepcopy(model)  # the same rows and seeds, the reward from the state
+    plain.config = dataclasses.replace(model.config, reward_from="state")
+    plain.fit()
+    D, n = model.obs_dim, model.n_features
+    assert model.estimators[D].n_features_in_ == n + D
+    assert plain.estimators[D].n_features_in_ == n
+    m = model.memory
+    now = model.X[:, (m - 1) * D : m * D]  # each row's state before the step
+    want = model.Y[:, :D] if target == "delta" else model.Y[:, :D] - now
+    np.testing.assert_array_equal(model.changes(model.X, model.Y), want)
+    plans = agent.spec.sample(np.random.default_rng(3), (13, 6))
+    hist = agent.history().repeat(13)
+    roll = model.rollout(hist, plans)
+    np.testing.assert_array_equal(roll.states, plain.rollout(hist, plans).states)
+    # by hand: at each step the state's prediction, then the reward from the change it makes
+    slow = model._rollout_predict(hist, plans)
+    np.testing.assert_allclose(slow.states, roll.states, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(slow.rewards, roll.rewards, rtol=1e-12, atol=1e-12)
+    X0 = np.concatenate([hist.obs.reshape(13, -1), hist.act.reshape(13, -1), plans[:, 0]], axis=1)
+    before = hist.obs[:, -1]
+    wide = np.concatenate([X0, roll.states[:, 0] - before], axis=1)
+    np.testing.assert_allclose(roll.rewards[:, 0], model.estimators[D].predict(wide),
+                               rtol=1e-12, atol=1e-12)  # fmt: skip
+    assert not np.allclose(roll.rewards, plain.rollout(hist, plans).rewards)
+    again = pickle.loads(pickle.dumps(model))  # a checkpoint grows the trees again, the same
+    np.testing.assert_array_equal(again.rollout(hist, plans).rewards, roll.rewards)
+    if regressor != "tree":  # trajectory sampling: each plan's member, the same way
+        members = np.arange(13)
+        args = dict(absolute=target == "absolute", reward_target=D, term_target=-1)
+        s, r, _, _ = trees.rollout(model.packed, hist.obs, hist.act, plans, members=members,
+                                   reward_after=True, **args)  # fmt: skip
+        sm = model._rollout_predict(hist, plans, members=members)
+        np.testing.assert_allclose(sm.states, s, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(sm.rewards, r, rtol=1e-12, atol=1e-12)
+
+
+def test_refitted_grows_the_same_trees_on_the_rows_last_fitted_and_leaves_the_model():
+    """model.refitted(config): the same rows and seeds, fitted on the first fitted_on rows; with
+    the model's own config it predicts as the model does, bit for bit, though rows were added
+    since its last refit; another config changes only what it sets."""
+    import dataclasses
+
+    model = DecomposedForwardModel(2, 1, ModelConfig(), np.random.default_rng(0))
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        s = rng.normal(size=(6, 2)).cumsum(axis=0)
+        _feed(model, s, rng.integers(0, 2, size=(5, 1)), rewards=list(rng.normal(size=5)))
+    model.fit()
+    _feed(model, rng.normal(size=(4, 2)), [[1], [0], [1]], rewards=[1.0, 2.0, 3.0])  # not fitted
+    assert model.n == model.fitted_on + 3
+    X = rng.normal(size=(7, model.n_features))
+    same = model.refitted(model.config)
+    np.testing.assert_array_equal(same.predict_targets(X), model.predict_targets(X))
+    assert same.n == model.n and same.fitted_on == model.fitted_on
+    other = model.refitted(dataclasses.replace(model.config, reward_from="transition"))
+    assert model.config.reward_from == "state" and model.estimators[2].n_features_in_ == 6
+    np.testing.assert_array_equal(other.predict_targets(X)[:, :2], model.predict_targets(X)[:, :2])
+    assert other.estimators[2].n_features_in_ == 6 + 2

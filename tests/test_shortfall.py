@@ -167,8 +167,17 @@ def test_model_error_at_depth_one_is_the_models_one_step_error(checkpointed):
 
     spec, path, _ = checkpointed
     agent, _ = load_checkpoint(path, SMALL_PLUS)
-    errors, played = model_error(agent, "CartPole-v1", 2, 5, horizon=4, max_starts=10**6)
+    alt = {"alt": {"reward_from": "transition"}}
+    both, played = model_error(agent, "CartPole-v1", 2, 5, horizon=4, max_starts=10**6,
+                               refits=alt)  # fmt: skip
+    errors = both[both["model"] == "as trained"]
     assert sorted(set(errors["depth"])) == [1, 2, 3, 4] and len(played) == 2
+    other = both[both["model"] == "alt"].set_index(["depth", "target"])["normalised"]
+    same = errors.set_index(["depth", "target"])["normalised"]
+    assert (other.xs("state", level="target") == same.xs("state", level="target")).all()
+    assert agent.model.config.reward_from == "state"  # the agent's own model is left as it was
+    with pytest.raises(ConfigError, match="reward_frm"):
+        model_error(agent, "CartPole-v1", 1, 5, refits={"x": {"reward_frm": "transition"}})
     env = TrajectoryRecorder(make_env("CartPole-v1", seed=5))
     again = evaluate(agent, "CartPole-v1", 2, 5, env=env)
     assert list(again["return"]) == list(played["return"])  # deterministic, learns nothing

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fml.settings import ConfigError
+from fml.settings import ConfigError, digest
 
 CONDITIONS = (
     "as trained", "true simulator", "planner x4", "true simulator + planner x4",
@@ -219,7 +219,7 @@ def shortfall_study(
 
 def model_error(
     agent: Any, task: str, episodes: int = 3, seed: int = 0, horizon: int | None = None,
-    max_starts: int = 200,
+    max_starts: int = 200, refits: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
     """How far a trained forward-model agent's own model is from the task along the agent's
     own path: play ``episodes`` deterministic evaluation episodes (the first reset seeded
@@ -229,15 +229,22 @@ def model_error(
     (:func:`fml.models.evaluation.open_loop_error`). Where the simulator cannot stand in for
     the model (LunarLander), this is the model's part of a shortfall, measured directly.
 
+    ``refits`` (label -> :class:`~fml.models.decomposed.ModelConfig` fields, e.g.
+    ``{"reward_from=transition": {"reward_from": "transition"}}``): other models fitted on
+    the agent's same rows with the same seeds, measured along the same path (would another
+    model of the same data have predicted better where the agent went?).
+
     Returns ``(errors, played)``: ``errors`` as ``open_loop_error`` gives it (``depth``,
-    ``target`` ``s0..``/``state``/``reward``, ``error``, ``normalised``), each state dimension
-    normalised by its standard deviation over the agent's own training states (what the model
-    was fitted on), ``state`` the mean over dimensions, the reward by the played rewards' std;
+    ``target`` ``s0..``/``state``/``reward``, ``error``, ``normalised``) with a ``model``
+    column (``as trained``, then the ``refits`` labels), each state dimension normalised by
+    its standard deviation over the agent's own training states (what the model was fitted
+    on), ``state`` the mean over dimensions, the reward by the played rewards' std;
     ``played``: ``episode, return, length`` of the episodes played."""
     from fml.envs import make_env
     from fml.experiment.recorder import TrajectoryRecorder
     from fml.experiment.saved import evaluate
     from fml.models.evaluation import open_loop_error
+    from fml.settings import apply_overrides
 
     model = getattr(agent, "model", None)
     if model is None or not hasattr(model, "rollout"):
@@ -245,6 +252,10 @@ def model_error(
     horizon = int(agent.config.planner_config.horizon if horizon is None else horizon)
     if horizon < 1:
         raise ConfigError(f"horizon must be >= 1, got {horizon}")
+    configs = {
+        label: apply_overrides(model.config, dict(fields), where=f"refit {label!r}")
+        for label, fields in (refits or {}).items()
+    }  # bad fields fail before any play
     env = TrajectoryRecorder(make_env(task, seed=seed))
     try:
         played = evaluate(agent, task, episodes, seed, env=env)
@@ -256,9 +267,15 @@ def model_error(
                          f"(lengths {[tr.length for tr in env.trajectories]})")  # fmt: skip
     D, m = model.obs_dim, model.memory
     scale = model.X[:, (m - 1) * D : m * D].std(axis=0)  # the current state of each row
-    errors = open_loop_error(model, long, horizon, scale=scale, max_starts=max_starts,
-                             rng=np.random.default_rng(seed))  # fmt: skip
-    return errors, played
+    models = {"as trained": model}
+    models.update({label: model.refitted(c) for label, c in configs.items()})
+    frames = []
+    for label, mod in models.items():
+        e = open_loop_error(mod, long, horizon, scale=scale, max_starts=max_starts,
+                            rng=np.random.default_rng(seed))  # fmt: skip
+        e.insert(0, "model", label)
+        frames.append(e)
+    return pd.concat(frames, ignore_index=True), played
 
 
 def sweep_params(sweep_file: str, run_id: str) -> dict[str, Any]:
@@ -281,12 +298,14 @@ def model_error_study(
     checkpoint_path: str, params: Mapping[str, Any] | None = None, episodes: int = 3,
     horizon: int | None = None, max_starts: int = 200,
     folder: str = "results/beyond/shortfall", compute: bool = True,
+    refits: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> tuple[pd.DataFrame, str]:  # fmt: skip
     """:func:`model_error` of the agent in a run's checkpoint
     (:func:`fml.experiment.saved.load_checkpoint`, with the run's ``params``) on the first
     ``episodes`` start states of the run's own evaluations, kept in ``folder`` as
     ``<run_id>__model_error__<step>.csv`` with the facts it was computed from beside it (read
-    back, not computed again, when they match). Returns the errors with ``task, run_id, seed,
+    back, not computed again, when they match; ``refits``, as :func:`model_error` takes them,
+    are in the facts and, when given, the name). Returns the errors with ``task, run_id, seed,
     step`` columns, and a line saying what was measured."""
     from fml.analysis.tables import load_frame, save_frame
     from fml.experiment.checkpoint import read
@@ -296,26 +315,32 @@ def model_error_study(
 
     check_steps(episodes, "episodes")
     head, _ = read(Path(checkpoint_path))
+    refits = {str(k): dict(v) for k, v in (refits or {}).items()}
     name = f"{head['run_id']}__model_error__{int(head['step'])}"
+    if refits:
+        name += f"__{digest(refits, 8)}"
     facts = {"run_id": head["run_id"], "step": int(head["step"]), "episodes": int(episodes),
-             "horizon": horizon, "max_starts": int(max_starts)}  # fmt: skip
+             "horizon": horizon, "max_starts": int(max_starts), "refits": refits}  # fmt: skip
     kept = load_frame(name, folder, facts)
     if kept is None:
         if not compute:
             return pd.DataFrame(), f"{name}: not computed yet (python -m fml model-error)"
         agent, info = load_checkpoint(checkpoint_path, dict(params or {}))
         errors, played = model_error(agent, info["task"], episodes, info["seed"] + SEED_OFFSET,
-                                     horizon, max_starts)  # fmt: skip
+                                     horizon, max_starts, refits)  # fmt: skip
         for k in ("step", "seed", "run_id", "task"):
             errors.insert(0, k, info[k])
         returns = [round(float(r), 1) for r in played["return"]]
         save_frame(errors, name, folder, "", {**facts, "returns": returns})
         kept = errors
     depth = int(kept["depth"].max())
-    s = kept[(kept["target"] == "state") & (kept["depth"] == depth)]["normalised"].iloc[0]
-    r = kept[(kept["target"] == "reward") & (kept["depth"] == 1)]["normalised"].iloc[0]
-    return kept, (f"{name}: normalised open-loop error {s:.3f} (state, depth {depth}), "
-                  f"{r:.3f} (reward, depth 1)")  # fmt: skip
+    lines = []
+    for label, e in kept.groupby("model", sort=False):
+        st = e[(e["target"] == "state") & (e["depth"] == depth)]["normalised"].iloc[0]
+        r = e[(e["target"] == "reward") & (e["depth"] == 1)]["normalised"].iloc[0]
+        lines.append(f"{name} ({label}): normalised open-loop error {st:.3f} (state, depth "
+                     f"{depth}), {r:.3f} (reward, depth 1)")  # fmt: skip
+    return kept, "\n".join(lines)
 
 
 def model_error_summary(errors: pd.DataFrame, depths: Sequence[int] = MODEL_ERROR_DEPTHS
@@ -325,10 +350,12 @@ def model_error_summary(errors: pd.DataFrame, depths: Sequence[int] = MODEL_ERRO
     (the deepest step whose state error stays below 0.5 of a standard deviation)."""
     from fml.analysis.model_error import supported_horizon
 
-    cols = ["task", "run_id", "seed", "step"]
+    cols = ["task", "run_id", "seed", "step", "model"]
     names = [f"{t} at {d}" for t in ("state", "reward") for d in depths]
     rows = []
-    for key, e in errors.groupby(cols, sort=True) if len(errors) else []:
+    if len(errors) and "model" not in errors:
+        errors = errors.assign(model="as trained")
+    for key, e in errors.groupby(cols, sort=False) if len(errors) else []:
         row = dict(zip(cols, key, strict=True))
         for t in ("state", "reward"):
             for d in depths:
@@ -346,6 +373,6 @@ def kept_model_errors(folder: str = "results/beyond/shortfall") -> pd.DataFrame:
 
     paths = sorted(resolve_folder(folder).glob("*__model_error__*.csv")) if folder else []
     if not paths:
-        return pd.DataFrame(columns=["task", "run_id", "seed", "step", "depth", "target",
-                                     "error", "normalised"])  # fmt: skip
+        return pd.DataFrame(columns=["task", "run_id", "seed", "step", "model", "depth",
+                                     "target", "error", "normalised"])  # fmt: skip
     return pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)

@@ -75,6 +75,13 @@ class ModelConfig:
     over the population; one member walked per step: measured 1.7-1.9x a single tree's rollout
     against the mean's 5-6x, ``benchmarks/ensemble_rollout.py``). Ensemble regressors only
     (``extra_trees``, ``forest``)."""
+    reward_from: Literal["state", "transition"] = added("state")
+    """What the reward regressor sees: ``state``, the same inputs as the state's regressors
+    (the states and actions up to the step; the original's), or ``transition``, those and the
+    step's change of state (the recorded one when fitting; in a rollout the change the model
+    has just predicted for that step). A reward that is a function of the state before and
+    after the step (LunarLander's shaping) is then a function of the inputs, not a guess at
+    where the step leads (``docs/beyond-the-paper.md``, "LunarLander at 100k")."""
     compiled: bool = implementation(True)
     """Use the compiled (numba) tree path for rollouts when the regressor is a tree model."""
     rollout_threads: int = implementation(1)
@@ -95,6 +102,10 @@ class ModelConfig:
         if self.fit_threads < 0:
             raise ValueError(f"fit_threads must be >= 0, got {self.fit_threads}")
         REGRESSORS.get(self.regressor)
+        if self.reward_from not in ("state", "transition"):
+            raise ValueError(
+                f"reward_from must be 'state' or 'transition', got {self.reward_from!r}"
+            )
         if self.ensemble_rollout not in ("mean", "sample"):
             raise ValueError(
                 f"ensemble_rollout must be 'mean' or 'sample', got {self.ensemble_rollout!r}"
@@ -186,6 +197,24 @@ class DecomposedForwardModel:
         return len(self._fitted) == self.n_targets and all(
             isinstance(f, GrownTree) or trees.tree_list(f) is not None for f in self._fitted
         )
+
+    def refitted(self, config: ModelConfig) -> DecomposedForwardModel:
+        """A model of ``config`` on this one's rows and seeds, fitted on the rows this model's
+        trees were last fitted on (:attr:`fitted_on`): what other settings would have made of
+        the same data at the same point. This model is left as it is."""
+        other = object.__new__(type(self))
+        other.__dict__.update(self.__dict__)
+        other.__dict__.pop("_scale", None)
+        other.config = config
+        other._X, other._Y = self._X.copy(), self._Y.copy()
+        other._fitted, other._estimators, other.packed, other._sorted = [], None, None, None
+        n = other.n
+        try:
+            other.n = self.fitted_on
+            other.fit()
+        finally:
+            other.n = n
+        return other
 
     def _regrow_trees(self, digests: list[str]) -> None:
         """Grow the trees of the last refit again from its rows (counters left as they were)."""
@@ -323,6 +352,8 @@ class DecomposedForwardModel:
             y = Y[:, j]
             if self.learned_termination and j == self.obs_dim + 1:
                 return self._make(j).fit(X, y.astype(bool))
+            if j == self.obs_dim and self.reward_after:
+                return self._make(j).fit(self.reward_inputs(X, self.changes(X, Y)), y)
             if exact:
                 assert sorted_inputs is not None
                 return grow_tree(sorted_inputs, y, int(self._seeds[j]), order=self._order,
@@ -344,6 +375,25 @@ class DecomposedForwardModel:
         self.n_fits += 1
         self.fit_seconds += time.perf_counter() - t0
 
+    @property
+    def reward_after(self) -> bool:
+        """Whether the reward is predicted from the step's change of state too
+        (:attr:`ModelConfig.reward_from`)."""
+        return self.config.reward_from == "transition"
+
+    def changes(self, X: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """``(batch, obs_dim)``: each row's change of state, from its state targets ``out``
+        (recorded or predicted) and, for absolute targets, its current state in ``X``."""
+        D, m = self.obs_dim, self.memory
+        if self.config.target == "delta":
+            return out[:, :D]
+        return out[:, :D] - X[:, (m - 1) * D : m * D]
+
+    def reward_inputs(self, X: np.ndarray, change: np.ndarray) -> np.ndarray:
+        """The reward regressor's inputs: ``X``, then with ``reward_from="transition"`` the
+        step's ``change (batch, obs_dim)`` of state."""
+        return np.concatenate([X, change], axis=1) if self.reward_after else X
+
     # -- prediction ----------------------------------------------------------------------------
     def predict_targets(self, X: np.ndarray) -> np.ndarray:
         """Raw target predictions ``(batch, n_targets)`` for input rows ``X (batch, n_features)``.
@@ -352,12 +402,27 @@ class DecomposedForwardModel:
         """
         if not self.is_fitted:
             raise RuntimeError("the model is not fitted yet")
+        X = np.asarray(X, dtype=np.float64)
+        if self.reward_after:  # the states first, then the reward from the change they make
+            D = self.obs_dim
+            wide = np.concatenate([X, np.zeros((X.shape[0], D))], axis=1)
+            out = self._predict_all(wide)
+            wide[:, -D:] = self.changes(X, out)
+            out[:, D] = self._predict_all(wide)[:, D]
+            return out
+        return self._predict_all(X)
+
+    def _predict_all(self, X: np.ndarray) -> np.ndarray:
+        """Every target at input rows ``X`` (with ``reward_from="transition"`` their reward
+        inputs: the state targets read only the first :attr:`n_features` columns)."""
         if self.packed is not None:
             out = trees.predict(self.packed, X)
             if self.learned_termination:
                 out[:, -1] = out[:, -1] > 0.5
             return out
-        cols = [np.asarray(e.predict(X), dtype=np.float64) for e in self.estimators]
+        n = self.n_features
+        cols = [np.asarray(e.predict(X if j == self.obs_dim and self.reward_after else X[:, :n]),
+                           dtype=np.float64) for j, e in enumerate(self.estimators)]  # fmt: skip
         return np.stack(cols, axis=1)
 
     def rollout(self, history: History, actions: np.ndarray, disagreement: bool = False) -> Rollout:
@@ -385,6 +450,7 @@ class DecomposedForwardModel:
                 threads=self.config.rollout_threads,
                 scale=self.disagreement_scale() if disagreement else None,
                 members=members,
+                reward_after=self.reward_after,
             )
             return Rollout(s, r, t, u)
         return self._rollout_predict(hist, actions, disagreement, members)
@@ -446,11 +512,17 @@ class DecomposedForwardModel:
         """:meth:`predict_targets` with row ``i`` predicted by member ``members[i] % K`` of each
         target's ``K`` members alone (trajectory sampling, estimator path)."""
         out = np.empty((X.shape[0], self.n_targets))
-        x32 = X.astype(np.float32)
-        for j, est in enumerate(self.estimators):
+        D = self.obs_dim
+        order = list(range(self.n_targets))
+        if self.reward_after:  # the reward last, from the change the states' members predict
+            order = [j for j in order if j != D] + [D]
+        for j in order:
+            est = self.estimators[j]
+            inp = self.reward_inputs(X, self.changes(X, out)) if j == D else X
+            x32 = inp.astype(np.float32)
             trees_j = trees.tree_list(est)
             if not trees_j or len(trees_j) < 2:
-                out[:, j] = np.asarray(est.predict(X), dtype=np.float64)
+                out[:, j] = np.asarray(est.predict(inp), dtype=np.float64)
                 continue
             for k, tree in enumerate(trees_j):
                 rows = members % len(trees_j) == k

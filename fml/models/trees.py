@@ -371,12 +371,14 @@ def _rollout_block(
     members,  # (pop,) int64: each plan's member, if sampled
     sampled,  # bool: each plan follows its member (else the members' mean)
     lanes,  # plans of the block (from p0), walked through each tree together
+    reward_after,  # bool: the reward from the inputs and the step's predicted change of state
 ):
     pop, m, D = obs_hist.shape
     H = plans.shape[1]
     A = plans.shape[2]
     n_feat = m * D + m * A
-    x32 = np.empty((n_feat, lanes), dtype=np.float32)  # inputs of the block, transposed
+    # inputs of the block, transposed (then the step's predicted change, for the reward)
+    x32 = np.zeros((n_feat + (D if reward_after else 0), lanes), dtype=np.float32)
     node = np.empty(lanes, dtype=np.int64)
     col = np.empty(lanes, dtype=np.float64)
     rew = np.empty(lanes, dtype=np.float64)
@@ -413,7 +415,9 @@ def _rollout_block(
                 for k in range(A):
                     x32[f, b] = a[b, i, k]
                     f += 1
-        if sampled:
+        if reward_after:
+            pass  # after the state's targets, below
+        elif sampled:
             _block_target_member(x32, nb, reward_target, nodes, value, tree_start, depth,
                                  target_start, memb, roots, node, rew)  # fmt: skip
         else:
@@ -450,6 +454,9 @@ def _rollout_block(
             elif not want_spread:
                 _block_target(x32, nb, d, nodes, value, tree_start,
                               depth, target_start, node, col)  # fmt: skip
+            if reward_after:  # the change of dimension d this step (o holds the state before)
+                for b in range(nb):
+                    x32[n_feat + d, b] = col[b] - o[b, m - 1, d] if absolute else col[b]
             for b in range(nb):
                 if not done[b]:
                     if absolute:
@@ -457,6 +464,13 @@ def _rollout_block(
                     else:
                         o[b, m - 1, d] = o[b, m - 1, d] + col[b]
                 states[p0 + b, h, d] = o[b, m - 1, d]
+        if reward_after:
+            if sampled:
+                _block_target_member(x32, nb, reward_target, nodes, value, tree_start, depth,
+                                     target_start, memb, roots, node, rew)  # fmt: skip
+            else:
+                _block_target(x32, nb, reward_target, nodes, value,
+                              tree_start, depth, target_start, node, rew)  # fmt: skip
         for b in range(nb):
             if want_spread:  # mean over the dimensions; none once the plan has ended
                 spread[p0 + b, h] = 0.0 if done[b] else dis[b] / D
@@ -474,25 +488,25 @@ def _rollout_block(
 def _rollout_serial(obs_hist, act_hist, plans, nodes, value, tree_start,
                     depth, target_start, absolute, reward_target, term_target, states, rewards,
                     terminated, scale, spread, want_spread, members, sampled,
-                    lanes):  # fmt: skip
+                    lanes, reward_after):  # fmt: skip
     for p0 in range(0, plans.shape[0], lanes):
         _rollout_block(p0, obs_hist, act_hist, plans, nodes, value,
                        tree_start, depth, target_start, absolute, reward_target, term_target,
                        states, rewards, terminated, scale, spread, want_spread, members,
-                       sampled, lanes)  # fmt: skip
+                       sampled, lanes, reward_after)  # fmt: skip
 
 
 @numba.njit(cache=True, parallel=True)
 def _rollout_parallel(obs_hist, act_hist, plans, nodes, value, tree_start,
                       depth, target_start, absolute, reward_target, term_target, states, rewards,
                       terminated, scale, spread, want_spread, members, sampled,
-                      lanes):  # fmt: skip
+                      lanes, reward_after):  # fmt: skip
     n_blocks = (plans.shape[0] + lanes - 1) // lanes
     for blk in numba.prange(n_blocks):
         _rollout_block(blk * lanes, obs_hist, act_hist, plans, nodes,
                        value, tree_start, depth, target_start, absolute, reward_target,
                        term_target, states, rewards, terminated, scale, spread,
-                       want_spread, members, sampled, lanes)  # fmt: skip
+                       want_spread, members, sampled, lanes, reward_after)  # fmt: skip
 
 
 def rollout(
@@ -507,6 +521,7 @@ def rollout(
     scale: np.ndarray | None = None,
     members: np.ndarray | None = None,
     lanes: int | None = None,
+    reward_after: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Fused rollout: ``states (pop, H, D)``, ``rewards (pop, H)``, ``terminated (pop, H)``,
     and with ``scale (D,)`` the ensemble's disagreement ``(pop, H)`` (else ``None``).
@@ -525,6 +540,11 @@ def rollout(
 
     ``threads > 1`` spreads blocks of plans over that many threads (0: numba's default, all
     cores); each plan's arithmetic is the same either way, so results are identical.
+    ``reward_after``: the reward target's trees read, after the inputs, the step's change of
+    state as just predicted (their feature ``n_features + d`` is dimension ``d``'s change;
+    :attr:`fml.models.decomposed.ModelConfig.reward_from`), so they are walked after the
+    state's targets.
+
     ``lanes``: plans per block, walked through each tree together (default
     :data:`SERIAL_LANES` on one thread, :data:`LANES` per block on several); it changes only
     the speed, never a result.
@@ -576,5 +596,6 @@ def rollout(
         members,
         sampled,
         int(lanes),
+        bool(reward_after),
     )
     return states, rewards, term, (spread if want else None)
