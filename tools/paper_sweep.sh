@@ -22,6 +22,8 @@ set -euo pipefail
 top=$(git rev-parse --show-toplevel)
 tag=${1:-$(git -C "$top" tag --list 'paper-v*' --sort=-v:refname | head -1)}
 sweep=${2:-params/sweeps/paper.yaml}
+# a path from here (the sweep runs from the tag's worktree, which may not have a newer file)
+[ -e "$sweep" ] && sweep=$(realpath "$sweep")
 cores=${3:-1}
 deadline=${4:-}
 shift $(( $# < 4 ? $# : 4 ))
