@@ -214,3 +214,25 @@ def test_model_error_study_keeps_its_table_and_reads_it_back(checkpointed, tmp_p
         from fml.experiment.shortfall import model_error
 
         model_error(object(), "CartPole-v1")
+
+
+def test_the_model_error_command_takes_the_runs_parameters_from_its_sweep(checkpointed, tmp_path,
+                                                                          capsys):  # fmt: skip
+    from fml.cli import main
+
+    spec, _, carried = checkpointed
+    sweep_file = tmp_path / "s.yaml"
+    sweep_file.write_text(
+        "tasks: [CartPole-v1]\nagents:\n  dfm: {population: 8, horizon: 6, regressor: extra_trees,"
+        " regressor_params: {n_estimators: 3}}\nseeds: [3]\nsteps: 600\n"
+        f"store: {tmp_path / 'st'}\nevaluate: {{at: [600], episodes: 2}}\n"
+    )
+    args = ["model-error", str(carried), "--episodes", "1", "--horizon", "3",
+            "--folder", str(tmp_path / "kept"), "--refit", "reward_from=transition"]  # fmt: skip
+    assert main([*args, "--sweep", str(sweep_file)]) == 0
+    out = capsys.readouterr().out
+    assert f"{spec.run_id}__model_error__300" in out and "reward_from=transition" in out
+    other = tmp_path / "other.yaml"
+    other.write_text(sweep_file.read_text().replace("seeds: [3]", "seeds: [4]"))
+    assert main([*args, "--sweep", str(other)]) != 0  # a clear error, before any compute
+    assert f"no run {spec.run_id} in this sweep" in capsys.readouterr().err
