@@ -15,16 +15,18 @@ set -uo pipefail
 # edit of a running queue's file would otherwise run from the wrong place)
 main() {
   top=$(git rev-parse --show-toplevel)
-  queue=(beyond-tuning-20k:LunarLander-v3 beyond-discrete-probe beyond-tuning-20k
-         beyond-box-discount beyond-box-value)
+  queue=(beyond-tuning-20k:LunarLander-v3 beyond-discrete-probe beyond-termination-probe
+         beyond-tuning-20k beyond-box-discount beyond-box-value)
   # QUEUE=goals: the goal runs of the preset's re-chosen discrete half (version 2: CartPole's 10k
   # runs, then the 100k runs of the Acrobot and LunarLander); the Swimmer's 100k runs wait for the
-  # box half's re-choice, which the default queue's runs decide
+  # box half's re-choice, which the default queue's runs decide. (From 2026-12-21 the discrete
+  # 100k runs wait too: the default queue's episode-ends probe, beyond-termination-probe, is a
+  # candidate for the discrete half, and if it wins they are made again with it.)
   goals=(beyond-goals-v2 beyond-goals-100k:fml/AcrobotHeight-v1,LunarLander-v3)
   [ "${QUEUE:-choice}" = goals ] && queue=("${goals[@]}")
   if [ "${1:-}" = estimate ]; then  # what the queue has left, file by file (no compute)
-    for f in beyond-tuning-20k beyond-discrete-probe beyond-box-discount beyond-box-value \
-             beyond-goals-v2 beyond-goals-100k; do
+    for f in beyond-tuning-20k beyond-discrete-probe beyond-termination-probe \
+             beyond-box-discount beyond-box-value beyond-goals-v2 beyond-goals-100k; do
       "$top/.venv/bin/python" -m fml sweep "$top/params/sweeps/$f.yaml" \
         --store "$top/results/beyond" --estimate | grep -E "^sweep|^total|^in progress"
     done
@@ -45,5 +47,4 @@ main() {
     [ "$(date +%H:%M)" \< "$deadline" ] || break
   done
 }
-main "$@"
-exit $?
+main "$@"; exit $?  # (one line: bash reads no further line of this file once main returns)
