@@ -415,14 +415,13 @@ def _rollout_block(
                 for k in range(A):
                     x32[f, b] = a[b, i, k]
                     f += 1
-        if reward_after:
-            pass  # after the state's targets, below
-        elif sampled:
-            _block_target_member(x32, nb, reward_target, nodes, value, tree_start, depth,
-                                 target_start, memb, roots, node, rew)  # fmt: skip
-        else:
-            _block_target(x32, nb, reward_target, nodes, value,
-                          tree_start, depth, target_start, node, rew)  # fmt: skip
+        if not reward_after:  # else after the state's targets, below
+            if sampled:
+                _block_target_member(x32, nb, reward_target, nodes, value, tree_start, depth,
+                                     target_start, memb, roots, node, rew)  # fmt: skip
+            else:
+                _block_target(x32, nb, reward_target, nodes, value,
+                              tree_start, depth, target_start, node, rew)  # fmt: skip
         if term_target >= 0:
             if sampled:
                 _block_target_member(x32, nb, term_target, nodes, value, tree_start, depth,
