@@ -267,6 +267,35 @@ def test_projected_cost_sums_decisions_refits_and_value_fits():
     assert len(fixed) == 45 and (grow < fixed).all()
 
 
+def test_projected_ratios_of_several_tables_price_each_kind_over_its_own_tables_baseline():
+    """Two hand-built tables measured apart: the second's new kind is priced over the second's
+    faithful agent (not the first's), a kind both have comes from the first; the kept tables
+    price the kind with learned ends on the discrete tasks, and the older kinds as before."""
+    import pandas as pd
+    import pytest
+
+    from fml.experiment.cost import PIECE_COST_TABLE, PIECE_COST_TABLES, projected_ratios
+
+    def table(specs):
+        return pd.DataFrame([{"task": "T", "kind": k, "rows": n, "ms_per_decision": ms,
+                              "fit_s": 0.0, "value_fit_s": 0.0}
+                             for n in (100, 1000) for k, ms in specs])  # fmt: skip
+
+    first = table([("faithful", 1.0), ("ensemble", 3.0)])
+    second = table([("faithful", 2.0), ("ensemble", 4.0), ("new", 8.0)])
+    r = projected_ratios([first, second], 1000).set_index("kind")["ratio"]
+    assert r["new"] == pytest.approx(4.0) and r["ensemble"] == pytest.approx(3.0)
+    assert r["faithful"] == 1.0 and len(r) == 3
+    with pytest.raises(ValueError, match="no cost tables"):
+        projected_ratios([], 1000)
+    kept = projected_ratios(PIECE_COST_TABLES, 100_000, 0.01).set_index(["task", "kind"])
+    old = projected_ratios(PIECE_COST_TABLE, 100_000, 0.01).set_index(["task", "kind"])
+    pd.testing.assert_series_equal(kept["ratio"].loc[old.index], old["ratio"])
+    ends = kept.xs("+ pessimism + learned ends", level="kind")["ratio"]
+    assert set(ends.index) == {"CartPole-v1", "fml/AcrobotHeight-v1", "LunarLander-v3"}
+    assert (ends > 1.0).all()
+
+
 def test_preset_rechoice_scores_each_half_on_its_own_tasks_and_waits_for_missing_ones():
     import numpy as np
     import pandas as pd

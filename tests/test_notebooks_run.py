@@ -260,7 +260,7 @@ def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
                                      compute=False)  # fmt: skip
     # CartPole: RHEA and iCEM, the Pendulum: and MPPI; on 2 models; tuning seeds 100-102
     assert "30 runs" in summary
-    # the re-choice of the preset's halves reads the ablation and the two probes' candidates
+    # the re-choice of the preset's halves reads the ablation and the probes' candidates
     from fml.experiment.studies import preset_rechoice
 
     _, ev, _, _ = ablation_runs(p["variants"], [], [], 0, [], sweep_file=p["sweep_file"],
@@ -275,7 +275,7 @@ def test_beyond_the_paper_at_paper_scale_labels_every_run_of_its_sweep():
         cost_as=p["choice_cost_as"],
     )
     assert all(f"beyond-{probe}" in summary for probe in ("discrete-probe", "box-discount",
-                                                           "box-value"))  # fmt: skip
+                                                           "box-value", "termination-probe"))  # fmt: skip
     assert set(choice["half"]) == {"discrete", "box"}
     # every candidate priced: each label is a measured kind or mapped to one
     assert choice["cost"].notna().all()

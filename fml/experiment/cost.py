@@ -15,7 +15,7 @@ cell's stored runs whatever their settings.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -318,6 +318,13 @@ PIECE_COST_TABLE = "results/beyond/piece_cost.csv"
 sweep on the other core; its ``.json`` says how): per task, kind and rows of random play, ms per
 decision, seconds per model refit and per value fit."""
 
+PIECE_COST_TABLES: tuple[str, ...] = (PIECE_COST_TABLE, "results/beyond/piece_cost_ends.csv")
+"""Every kept table of :data:`PIECE_KINDS`' costs, first the 2026-12-19 table; then the
+2026-12-21 one (``--tasks CartPole-v1 fml/AcrobotHeight-v1 LunarLander-v3 --kinds
+"faithful;+ pessimism;+ pessimism + learned ends"``, beside two sweeps): the kind with learned
+episode ends, measured with the faithful agent and ``+ pessimism`` in the same run (its ratio is
+over that run's faithful agent). Where two tables price a kind on a task, the first serves."""
+
 _ET5 = {"regressor": "extra_trees", "regressor_params": {"n_estimators": 5}}
 PIECE_KINDS: dict[str, tuple[str, dict]] = {
     "faithful": ("dfm", {}),
@@ -329,6 +336,7 @@ PIECE_KINDS: dict[str, tuple[str, dict]] = {
     "+ exploration": ("dfm", {**_ET5, "optimism": 1.0}),
     "ensemble + value": ("dfm", {**_ET5, "value": "fitted", "value_interval": 250}),
     "preset v1": ("dfm_plus", {"preset": 1}),
+    "+ pessimism + learned ends": ("dfm", {**_ET5, "pessimism": 1.0, "termination": "learned"}),
 }
 """The kinds ``benchmarks/piece_cost.py`` measures: label -> (agent, parameters). The preset is
 pinned to version 1, the one measured in :data:`PIECE_COST_TABLE` (labelled ``preset
@@ -370,13 +378,21 @@ def projected_seconds(
 
 
 def projected_ratios(
-    table: pd.DataFrame | str = PIECE_COST_TABLE, steps: int = 100_000, growth: float = 0.0,
-    baseline: str = "faithful",
+    table: pd.DataFrame | str | Sequence[pd.DataFrame | str] = PIECE_COST_TABLE,
+    steps: int = 100_000, growth: float = 0.0, baseline: str = "faithful",
 ) -> pd.DataFrame:  # fmt: skip
     """Each kind's projected ``steps``-step run (:func:`projected_seconds`, refits under
     ``growth``) over the ``baseline`` kind's on the fixed schedule, per task: columns ``task``,
     ``kind``, ``ratio``, ``hours`` (the kind's projected one-core hours). Value intervals come
-    from :data:`PIECE_KINDS` (a kind not there: no value). A relative path is the project's."""
+    from :data:`PIECE_KINDS` (a kind not there: no value). A relative path is the project's.
+    Several tables (e.g. :data:`PIECE_COST_TABLES`): each kind's ratio over its own table's
+    baseline (measured side by side), a task and kind from the first table that has them."""
+    if not isinstance(table, (str, pd.DataFrame)):
+        parts = [projected_ratios(t, steps, growth, baseline) for t in table]
+        if not parts:
+            raise ValueError("projected_ratios: no cost tables")
+        out = pd.concat(parts, ignore_index=True)
+        return out.drop_duplicates(["task", "kind"], keep="first").reset_index(drop=True)
     if isinstance(table, str):
         from fml.paths import PROJECT_ROOT
 

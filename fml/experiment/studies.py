@@ -18,7 +18,7 @@ from tqdm.auto import tqdm
 from fml.agents import space_kind
 from fml.analysis.model_error import supported_horizon
 from fml.envs import make_env, resolve
-from fml.experiment.cost import PIECE_COST_TABLE, projected_ratios
+from fml.experiment.cost import PIECE_COST_TABLES, projected_ratios
 from fml.experiment.planning import evaluate_planner
 from fml.experiment.train import RunResult, prepare, run
 from fml.models import ModelConfig
@@ -745,7 +745,7 @@ def preset_rechoice(
     extra_variants: Mapping[str, Mapping[str, Any]] | None = None,
     extra_sweep_file: str | Sequence[str] = "", store: str = "results/beyond",
     compute: bool = True, n_jobs: int | None = None, cost_as: Mapping[str, str] | None = None,
-    cost_table: str | pd.DataFrame = PIECE_COST_TABLE, run_steps: int = 100_000, growth: float = 0.01,
+    cost_table: str | pd.DataFrame | Sequence[str | pd.DataFrame] = PIECE_COST_TABLES, run_steps: int = 100_000, growth: float = 0.01,
     max_cost: float = 3.0, tie: float = 0.02,
 ) -> tuple[pd.DataFrame, str]:  # fmt: skip
     """Each half of a preset (``halves``: half -> {task: goal}, e.g. the discrete and the box

@@ -71,5 +71,6 @@ choice_variants:
   preset v1: {agent: dfm_plus, preset: 1, fit_threads: 1}
   preset, discount 0.99: {agent: dfm_plus, preset: 1, fit_threads: 1, discount: 0.99}
   preset + value, discount 0.99: {agent: dfm_plus, preset: 1, fit_threads: 1, discount: 0.99, value: fitted, value_interval: 250}
-choice_sweep_file: [params/sweeps/beyond-discrete-probe.yaml, params/sweeps/beyond-box-discount.yaml, params/sweeps/beyond-box-value.yaml]
+  + pessimism + learned ends: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, pessimism: 1.0, termination: learned}
+choice_sweep_file: [params/sweeps/beyond-discrete-probe.yaml, params/sweeps/beyond-box-discount.yaml, params/sweeps/beyond-box-value.yaml, params/sweeps/beyond-termination-probe.yaml]
 choice_cost_as: {+ pessimism + exploration: + pessimism, "preset, discount 0.99": preset v1, "preset + value, discount 0.99": ensemble + value}
