@@ -349,6 +349,13 @@ def test_preset_rechoice_scores_each_half_on_its_own_tasks_and_waits_for_missing
     assert not waiting.set_index("candidate").loc["z", "complete"]
     assert "d: no choice yet, 1 of 3 candidates lack runs ('z')" in summary
     assert "ahead of the complete ones: 'x' (score 0.50)" in summary
+    # the faithful agent lacks seed 1 on B, which the candidates have: its mean there could
+    # still move every score, so nothing is chosen, and the summary names the task and seed
+    early = ev[~((ev.task == "B") & (ev.agent == "faithful") & (ev.seed == 1))]
+    base_short, summary = preset_rechoice(early, {"d": halves["d"]}, cost_as={"y": "yy"},
+                                          cost_table=costs, run_steps=100, growth=0.0)  # fmt: skip
+    assert not base_short["chosen"].any() and not base_short["complete"].any()
+    assert "d: no choice yet, 'faithful' lacks runs the candidates have (B: seeds [1])" in summary
     # the figure: a panel per half, its title the choice, a row per candidate saying why it
     # cannot be chosen
     from fml.analysis import plots

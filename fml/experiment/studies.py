@@ -739,6 +739,11 @@ def long_goal_runs(
     return ev, swaps, summary
 
 
+def _seed_steps(ev: pd.DataFrame) -> set[tuple[int, int]]:
+    """The ``(seed, step)`` pairs of evaluations ``ev``."""
+    return {(int(a), int(b)) for a, b in ev[["seed", "step"]].drop_duplicates().to_numpy()}
+
+
 def preset_rechoice(
     evaluations: pd.DataFrame, halves: Mapping[str, Mapping[str, float]],
     baseline: str = "faithful", steps: Sequence[int] | None = None,
@@ -758,7 +763,8 @@ def preset_rechoice(
     (:func:`fml.experiment.cost.projected_ratios` of ``cost_table``, refits growing by
     ``growth``; the kind measured is the candidate's label, or ``cost_as[label]``); above
     ``max_cost`` it is not eligible. A half whose baseline lacks a task has no choice yet: its
-    rows are scored on the tasks it has and none is chosen; nor has a half one of whose
+    rows are scored on the tasks it has and none is chosen; nor has a half whose baseline lacks a
+    seed or evaluation step that a candidate has on one of its tasks, nor one of whose
     candidates lacks runs (it could win once they are in: the summary names it, and the
     complete candidate ahead so far). Returns ``(table, summary)``: one
     row per half and candidate (``half``, ``candidate``, ``score``, ``complete``, ``cost``,
@@ -800,10 +806,24 @@ def preset_rechoice(
                             tie=tie, max_cost=max_cost)  # fmt: skip
         for t in missing:
             out[t] = np.nan
+        # the baseline's own runs still to come: a candidate's seed or step it lacks
+        short = {}
+        for t in ready:
+            g = ev[ev["task"] == t]
+            if steps is not None:
+                g = g[g["step"].isin(list(steps))]
+            lack = _seed_steps(g) - _seed_steps(g[g["agent"] == baseline])
+            if lack:
+                short[t] = sorted({int(seed) for seed, _ in lack})
         if missing:
             out["complete"] = False
             out["chosen"] = False
             notes.append(f"{half}: no choice yet, {baseline!r} has no runs on {missing}")
+        elif short:
+            out["complete"] = False
+            out["chosen"] = False
+            notes.append(f"{half}: no choice yet, {baseline!r} lacks runs the candidates have ("
+                         + "; ".join(f"{t}: seeds {v}" for t, v in short.items()) + ")")  # fmt: skip
         elif not out["complete"].all():
             # a candidate still to run could win: the choice waits for every one of them
             waiting = out.loc[~out["complete"], "candidate"].tolist()
