@@ -185,6 +185,11 @@ def test_preset_choice_normalises_per_task_and_needs_every_task():
     # within the tie margin the cheaper one is chosen
     tied = preset_choice(ev, "base", goals, tie=0.1, cost={"x": 1.0, "y": 3.0})
     assert list(tied.loc[tied["chosen"], "candidate"]) == ["x"]
+    # tied at equal cost: the higher score (y, 7/12 against x's 1/2), whichever is listed first
+    for names in (["x", "y"], ["y", "x"]):
+        even = preset_choice(ev, "base", goals, candidates=names, tie=0.1,
+                             cost={"x": 2.0, "y": 2.0})  # fmt: skip
+        assert list(even.loc[even["chosen"], "candidate"]) == ["y"]
     # a candidate costing more than max_cost is not eligible: the next best is chosen
     capped = preset_choice(ev, "base", goals, cost={"x": 1.0, "y": 3.5}, max_cost=3.0)
     capped = capped.set_index("candidate")
