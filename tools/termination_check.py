@@ -1,6 +1,7 @@
 """Why learned episode ends lost on CartPole (docs/beyond-the-paper.md, "The episode-ends probe").
 
-From the episode-ends probe's CartPole seed 100 checkpoint at 10,476 steps (carried in git):
+From the episode-ends probe's CartPole seed 100 checkpoint at 10,476 steps (kept in git, in
+results/beyond/kept/: the run has finished, so `fml carry` no longer holds it):
 how well a single-tree classifier of the end (what ``termination: learned`` fits) and the
 faithful label (reward 0 at an end, fitted by 5 extra trees as the probe's reward is) find the
 ends of the last 20% of the agent's own rows when fitted on the first 80%, and 1-5 steps before
@@ -21,7 +22,7 @@ from sklearn.tree import DecisionTreeClassifier
 from fml.experiment.evaluation import SEED_OFFSET
 from fml.experiment.saved import evaluate, load_checkpoint
 
-CHECKPOINT = ("results/beyond/carry/CartPole-v1__dfm__e3119c97b2bf4b44__s100/"
+CHECKPOINT = ("results/beyond/kept/CartPole-v1__dfm__e3119c97b2bf4b44__s100/"
               "checkpoint-0000010476.pkl.xz")  # fmt: skip
 PARAMS = {"fit_threads": 1, "regressor": "extra_trees", "regressor_params": {"n_estimators": 5},
           "pessimism": 1.0, "termination": "learned"}  # fmt: skip
