@@ -750,8 +750,8 @@ def preset_rechoice(
     extra_variants: Mapping[str, Mapping[str, Any]] | None = None,
     extra_sweep_file: str | Sequence[str] = "", store: str = "results/beyond",
     compute: bool = True, n_jobs: int | None = None, cost_as: Mapping[str, str] | None = None,
-    cost_table: str | pd.DataFrame | Sequence[str | pd.DataFrame] = PIECE_COST_TABLES, run_steps: int = 100_000, growth: float = 0.01,
-    max_cost: float = 3.0, tie: float = 0.02,
+    cost_table: str | pd.DataFrame | Sequence[str | pd.DataFrame] = PIECE_COST_TABLES,
+    run_steps: int = 100_000, growth: float = 0.01, max_cost: float = 3.0, tie: float = 0.02,
 ) -> tuple[pd.DataFrame, str]:  # fmt: skip
     """Each half of a preset (``halves``: half -> {task: goal}, e.g. the discrete and the box
     tasks) chosen on all its tasks by :func:`fml.analysis.tables.preset_choice`
