@@ -318,6 +318,18 @@ def _block_target_member(xT, nb, j, nodes, value, tree_start, depth, target_star
         out[b] = value[_U(roots[b] + node[b])]
 
 
+@numba.njit(cache=True, inline="always")
+def _block_target_either(xT, nb, j, nodes, value, tree_start, depth, target_start, sampled, member,
+                         roots, node, out):  # fmt: skip
+    """Target ``j`` for the first ``nb`` columns of ``xT``: as each lane's member predicts it if
+    ``sampled`` (:func:`_block_target_member`), else as the mean of the target's trees."""
+    if sampled:
+        _block_target_member(xT, nb, j, nodes, value, tree_start, depth, target_start, member,
+                             roots, node, out)  # fmt: skip
+    else:
+        _block_target(xT, nb, j, nodes, value, tree_start, depth, target_start, node, out)
+
+
 @numba.njit(cache=True)
 def _predict(X, nodes, value, tree_start, depth, target_start, out):
     n, n_feat = X.shape
@@ -416,19 +428,11 @@ def _rollout_block(
                     x32[f, b] = a[b, i, k]
                     f += 1
         if not reward_after:  # else after the state's targets, below
-            if sampled:
-                _block_target_member(x32, nb, reward_target, nodes, value, tree_start, depth,
-                                     target_start, memb, roots, node, rew)  # fmt: skip
-            else:
-                _block_target(x32, nb, reward_target, nodes, value,
-                              tree_start, depth, target_start, node, rew)  # fmt: skip
+            _block_target_either(x32, nb, reward_target, nodes, value, tree_start, depth,
+                                 target_start, sampled, memb, roots, node, rew)  # fmt: skip
         if term_target >= 0:
-            if sampled:
-                _block_target_member(x32, nb, term_target, nodes, value, tree_start, depth,
-                                     target_start, memb, roots, node, col)  # fmt: skip
-            else:
-                _block_target(x32, nb, term_target, nodes, value,
-                              tree_start, depth, target_start, node, col)  # fmt: skip
+            _block_target_either(x32, nb, term_target, nodes, value, tree_start, depth,
+                                 target_start, sampled, memb, roots, node, col)  # fmt: skip
             for b in range(nb):
                 term[b] = col[b] > 0.5
         # slide each live lane's window; o[b, m - 1] keeps the current state for now
@@ -464,12 +468,8 @@ def _rollout_block(
                         o[b, m - 1, d] = o[b, m - 1, d] + col[b]
                 states[p0 + b, h, d] = o[b, m - 1, d]
         if reward_after:
-            if sampled:
-                _block_target_member(x32, nb, reward_target, nodes, value, tree_start, depth,
-                                     target_start, memb, roots, node, rew)  # fmt: skip
-            else:
-                _block_target(x32, nb, reward_target, nodes, value,
-                              tree_start, depth, target_start, node, rew)  # fmt: skip
+            _block_target_either(x32, nb, reward_target, nodes, value, tree_start, depth,
+                                 target_start, sampled, memb, roots, node, rew)  # fmt: skip
         for b in range(nb):
             if want_spread:  # mean over the dimensions; none once the plan has ended
                 spread[p0 + b, h] = 0.0 if done[b] else dis[b] / D
