@@ -146,6 +146,11 @@ def test_a_dfm_plus_version_is_pinned_without_changing_its_runs_identities():
     # either version are the same runs
     assert configure_plus({"preset": 2}, "box") == v1
     assert configure_plus({"preset": 2}, "discrete") != configure_plus({"preset": 1}, "discrete")
+    # version 3 changed the box half only, to version 1's at discount 0.99: the box-discount
+    # probe's runs are its runs, and the discrete runs of versions 2 and 3 are the same runs
+    assert configure_plus({"preset": 3}, "box") == configure_plus({"preset": 1, "discount": 0.99},
+                                                                  "box")  # fmt: skip
+    assert configure_plus({"preset": 3}, "discrete") == configure_plus({"preset": 2}, "discrete")
     for bad in (0, "1", True, max(DFM_PLUS_VERSIONS) + 1):
         with pytest.raises(ConfigError, match="preset must be one of the versions"):
             configure_plus({"preset": bad}, "box")
@@ -156,8 +161,10 @@ def test_a_dfm_plus_version_is_pinned_without_changing_its_runs_identities():
         return [r.config_hash for r in cfg.runs]
 
     assert hashes({"preset": DFM_PLUS_VERSION}) == hashes({})
-    v1, v2 = hashes({"preset": 1}), hashes({"preset": 2})  # CartPole, then the Pendulum
-    assert v1[0] != v2[0] and v1[1] == v2[1]
+    v1, v2, v3 = hashes({"preset": 1}), hashes({"preset": 2}), hashes({"preset": 3})
+    assert v1[0] != v2[0] and v1[1] == v2[1]  # CartPole, then the Pendulum
+    assert v2[0] == v3[0] and v2[1] != v3[1]
+    assert v3[1] == hashes({"preset": 1, "discount": 0.99})[1]
 
 
 @pytest.mark.parametrize("sweep", ["beyond-goals", "beyond-goals-fresh", "beyond-tuning-20k",

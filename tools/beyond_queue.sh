@@ -6,7 +6,8 @@
 #
 #   bash tools/beyond_queue.sh CORE DEADLINE [TAG]     e.g. bash tools/beyond_queue.sh 0 03:10
 #   bash tools/beyond_queue.sh estimate                 what is left, by --estimate
-#   QUEUE=goals bash tools/beyond_queue.sh CORE DEADLINE   the goal runs instead (below)
+#   QUEUE=goals bash tools/beyond_queue.sh CORE DEADLINE   the discrete goal runs instead (below)
+#   QUEUE=box bash tools/beyond_queue.sh CORE DEADLINE     the box goal runs instead (below)
 #
 # Stop it gracefully with `kill -TERM <python pid>` (the running run checkpoints), then
 # `python -m fml carry save results/beyond` before committing results/beyond.
@@ -23,10 +24,15 @@ main() {
   # 100k runs wait too: the default queue's episode-ends probe, beyond-termination-probe, is a
   # candidate for the discrete half, and if it wins they are made again with it.)
   goals=(beyond-goals-v2 beyond-goals-100k:fml/AcrobotHeight-v1,LunarLander-v3)
+  # QUEUE=box: the goal runs of the re-chosen box half (version 3, from tag beyond-v7: the
+  # Pendulum's 10k runs, then the Swimmer's 100k runs)
+  box=(beyond-goals-v3 beyond-goals-100k:Swimmer-v5)
   [ "${QUEUE:-choice}" = goals ] && queue=("${goals[@]}")
+  [ "${QUEUE:-choice}" = box ] && queue=("${box[@]}")
   if [ "${1:-}" = estimate ]; then  # what the queue has left, file by file (no compute)
     for f in beyond-tuning-20k beyond-discrete-probe beyond-termination-probe \
-             beyond-box-discount beyond-box-value beyond-goals-v2 beyond-goals-100k; do
+             beyond-box-discount beyond-box-value beyond-goals-v2 beyond-goals-v3 \
+             beyond-goals-100k; do
       "$top/.venv/bin/python" -m fml sweep "$top/params/sweeps/$f.yaml" \
         --store "$top/results/beyond" --estimate | grep -E "^sweep|^total|^in progress"
     done
@@ -35,6 +41,7 @@ main() {
   core=${1:?core}
   deadline=${2:?deadline (HH:MM)}
   tag=${3:-beyond-v6}
+  [ "${QUEUE:-choice}" = box ] && tag=${3:-beyond-v7}
   # (the queue, above: sweep file[:task]. The discrete half's rows first, LunarLander's being the
   # last it waits for, so that its re-choice, and then its 100k goal runs, need not wait for the
   # Swimmer's)

@@ -50,10 +50,10 @@ AGENTS.register("dfm", ForwardModelAgent, DFMConfig,
                 "forward model learning: decomposed decision-tree model + RHEA (the paper's agent)",
                 configure=configure, check=check_for_env, spaces=("discrete", "box"))  # fmt: skip
 AGENTS.register("dfm_plus", ForwardModelAgent, DFMConfig,
-                "DFM beyond the paper, a preset by kind of actions: iCEM on 5 extra trees on box "
-                "actions, 5 extra trees with pessimism (their disagreement subtracted) on "
-                "discrete ones (version 2; version 1, --set preset=1, had a learned value there: "
-                "fml.agents.dfm.DFM_PLUS_VERSIONS)",
+                "DFM beyond the paper, a preset by kind of actions: iCEM on 5 extra trees, "
+                "discount 0.99, on box actions, 5 extra trees with pessimism (their "
+                "disagreement subtracted) on discrete ones (version 3; older ones by --set "
+                "preset=N: fml.agents.dfm.DFM_PLUS_VERSIONS)",
                 configure=configure_plus, check=check_for_env, spaces=("discrete", "box"),
                 preset=DFM_PLUS, preset_versions=(DFM_PLUS_VERSION, sorted(DFM_PLUS_VERSIONS)))  # fmt: skip
 AGENTS.register("dqn", make_dqn, DQNConfig,

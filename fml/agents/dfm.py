@@ -189,6 +189,21 @@ DFM_PLUS_VERSIONS: dict[int, dict[str, dict[str, Any]]] = {
             "pessimism": 1.0,
         },
     },
+    3: {
+        "box": {
+            "planner": "cem",
+            "iterations": 2,
+            "population": 50,
+            "regressor": "extra_trees",
+            "regressor_params": {"n_estimators": 5},
+            "discount": 0.99,
+        },
+        "discrete": {
+            "regressor": "extra_trees",
+            "regressor_params": {"n_estimators": 5},
+            "pessimism": 1.0,
+        },
+    },
 }
 """Every version of the ``dfm_plus`` preset, oldest first: flat DFM parameters over the faithful
 defaults, by the task's kind of actions (one rule for any task, nothing per task). A version is
@@ -206,7 +221,12 @@ Version 2 (2026-12-20): the discrete half re-chosen on all three discrete tasks 
 Acrobot, LunarLander; tuning seeds 100-102, evaluations at 5k, 10k and 20k) by the rule of
 docs/beyond-the-paper.md ("Re-choosing the preset on all its tasks"): 5 extra trees per
 dimension, plans scored with pessimism 1 (minus the members' disagreement), no value. The box
-half is version 1's (its re-choice waits for the Swimmer's runs)."""
+half is version 1's (its re-choice waits for the Swimmer's runs).
+
+Version 3 (2026-12-2X): the box half re-chosen on both box tasks (the Pendulum, the Swimmer;
+tuning seeds 100-102, evaluations at 5k, 10k and 20k) by the same rule: version 1's box half
+with the planner's discount 0.99 for 0.9 (``params/sweeps/beyond-box-discount.yaml``). The
+discrete half is version 2's, so the discrete runs of either version are the same runs."""
 
 DFM_PLUS_VERSION = max(DFM_PLUS_VERSIONS)
 """The version ``dfm_plus`` is unless a run names another (``--set preset=N``)."""

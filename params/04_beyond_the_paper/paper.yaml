@@ -15,13 +15,14 @@ variants:
   + pessimism + exploration: {fit_threads: 1, regressor: extra_trees, regressor_params: {n_estimators: 5}, pessimism: 1.0, optimism: 1.0}
   preset v1: {agent: dfm_plus, preset: 1, fit_threads: 1}  # in the 20k sweep only (version 1 of dfm_plus)
 n_jobs: 2
-# the goal runs of the preset as the code has it, version 2 (params/sweeps/beyond-goals-v2.yaml:
+# the goal runs of the preset as the code has it, version 3 (params/sweeps/beyond-goals-v3.yaml:
 # dfm_plus and the faithful agent on report seeds 0-4, 10,000 steps, evaluated at 5k and 10k;
-# version 1's are beyond-goals.yaml's), read from the same store
-preset_sweep_file: params/sweeps/beyond-goals-v2.yaml
+# version 2's are beyond-goals-v2.yaml's, version 1's beyond-goals.yaml's), read from the same
+# store
+preset_sweep_file: params/sweeps/beyond-goals-v3.yaml
 preset_variants:
   faithful: {fit_threads: 1}
-  dfm_plus: {agent: dfm_plus, preset: 2, fit_threads: 1}
+  dfm_plus: {agent: dfm_plus, preset: 3, fit_threads: 1}
 # the 100k goal runs (params/sweeps/beyond-goals-100k.yaml: dfm_plus with growing refits on
 # report seeds 0-4, evaluated at 20k, 50k and 100k, with swaps at 100k), read only
 long_goal_sweep_file: params/sweeps/beyond-goals-100k.yaml

@@ -14,6 +14,7 @@
 # a later version that changes a half these runs used pins it here.
 #   STORE=results/beyond bash tools/paper_sweep.sh beyond-v6 params/sweeps/beyond-goals-100k.yaml \
 #     1 HH:MM --partial --tasks fml/AcrobotHeight-v1
+# (the Swimmer's from tag beyond-v7, version 3's box half: QUEUE=box bash tools/beyond_queue.sh)
 # The faithful agent is not run again here: its 100k runs on the same seeds are the paper sweep's
 # (results/paper, Table II's training return; they have no evaluation episodes).
 name: beyond-goals-100k
