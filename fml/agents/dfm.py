@@ -223,7 +223,7 @@ docs/beyond-the-paper.md ("Re-choosing the preset on all its tasks"): 5 extra tr
 dimension, plans scored with pessimism 1 (minus the members' disagreement), no value. The box
 half is version 1's (its re-choice waits for the Swimmer's runs).
 
-Version 3 (2026-12-2X): the box half re-chosen on both box tasks (the Pendulum, the Swimmer;
+Version 3 (2026-12-21): the box half re-chosen on both box tasks (the Pendulum, the Swimmer;
 tuning seeds 100-102, evaluations at 5k, 10k and 20k) by the same rule: version 1's box half
 with the planner's discount 0.99 for 0.9 (``params/sweeps/beyond-box-discount.yaml``). The
 discrete half is version 2's, so the discrete runs of either version are the same runs."""
