@@ -392,8 +392,13 @@ def test_preset_status_says_whether_a_chosen_half_is_the_preset_in_the_code():
         "+ exploration": {**et5, "optimism": 1.0},  # in no version of the preset
         "preset (dfm_plus)": {"agent": "dfm_plus", "fit_threads": 1},
         # the box preset spelled out as dfm parameters: the same agent
-        "iCEM on 5 extra trees": {**et5, "planner": "cem", "iterations": 2, "population": 50,
-                                  "discount": 0.99},
+        "iCEM on 5 extra trees": {
+            **et5,
+            "planner": "cem",
+            "iterations": 2,
+            "population": 50,
+            "discount": 0.99,
+        },
     }
 
     def table(rows):
