@@ -40,6 +40,11 @@ main() {
   fi
   core=${1:?core}
   deadline=${2:?deadline (HH:MM)}
+  # the deadline as a time (today, else tomorrow: a queue started before midnight with a
+  # deadline after it must not stop at its first check, as it once did)
+  [[ "$deadline" =~ ^[0-9]{1,2}:[0-9]{2}$ ]] || { echo "deadline: expected HH:MM, got $deadline" >&2; exit 2; }
+  end=$(date -d "$deadline" +%s)
+  [ "$end" -gt "$(date +%s)" ] || end=$((end + 86400))
   tag=${3:-beyond-v6}
   [ "${QUEUE:-choice}" = box ] && tag=${3:-beyond-v7}
   # (the queue, above: sweep file[:task]. The discrete half's rows first, LunarLander's being the
@@ -51,7 +56,7 @@ main() {
     [ "$f" != "$entry" ] && only=(--tasks "${entry#*:}")
     STORE=results/beyond bash "$top/tools/paper_sweep.sh" "$tag" "$top/params/sweeps/$f.yaml" \
       "$core" "$deadline" --partial "${only[@]}" || echo "$entry: sweep exited with $?"
-    [ "$(date +%H:%M)" \< "$deadline" ] || break
+    [ "$(date +%s)" -lt "$end" ] || break
   done
 }
 main "$@"; exit $?  # (one line: bash reads no further line of this file once main returns)
