@@ -451,12 +451,9 @@ def _rollout_block(
                                      node, col, sd)  # fmt: skip
                 for b in range(nb):
                     dis[b] += sd[b] / scale[d]
-            if sampled:
-                _block_target_member(x32, nb, d, nodes, value, tree_start, depth, target_start,
-                                     memb, roots, node, col)  # fmt: skip
-            elif not want_spread:
-                _block_target(x32, nb, d, nodes, value, tree_start,
-                              depth, target_start, node, col)  # fmt: skip
+            if sampled or not want_spread:  # (else col holds the members' mean already)
+                _block_target_either(x32, nb, d, nodes, value, tree_start, depth, target_start,
+                                     sampled, memb, roots, node, col)  # fmt: skip
             if reward_after:  # the change of dimension d this step (o holds the state before)
                 for b in range(nb):
                     x32[n_feat + d, b] = col[b] - o[b, m - 1, d] if absolute else col[b]
