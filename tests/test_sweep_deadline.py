@@ -131,6 +131,57 @@ def test_a_checkpointed_run_counts_only_what_is_left():
     assert fraction_left("dfm", 1000, 1000) == 0.0
 
 
+def test_a_checkpointed_run_keeps_the_evaluations_still_ahead_of_it():
+    from fml.experiment.cost import evaluation_decisions, fraction_left, prior_parts, work_left
+    from fml.experiment.evaluation import Evaluation
+
+    ev = Evaluation(at=(20_000, 50_000, 100_000), episodes=10,
+                    swaps=("planner x4",), swaps_at=(100_000,), swaps_episodes=3)  # fmt: skip
+    task = "fml/AcrobotHeight-v1"  # episodes of at most 500 steps
+    assert evaluation_decisions(task, ev) == 3 * 10 * 500 + 3 * 500 * 4.0
+    assert evaluation_decisions(task, ev, after=50_000) == 10 * 500 + 3 * 500 * 4.0
+    assert evaluation_decisions(task, ev, after=100_000) == 0.0
+    train_s, eval_s = prior_parts(task, "dfm", 100_000, None, ev)
+    assert train_s == pytest.approx(2600.0) and eval_s > 0
+    # 98% of the steps done: the training nearly is, the last evaluation (11k of 21k decisions)
+    # is not
+    near = work_left(task, "dfm", 98_000, 100_000, None, ev)
+    expected = (train_s * fraction_left("dfm", 98_000, 100_000) + eval_s * 11_000 / 21_000) / (
+        train_s + eval_s
+    )
+    assert near == pytest.approx(expected)
+    assert near > 1.5 * fraction_left("dfm", 98_000, 100_000)  # more than the steps alone
+    assert work_left(task, "dfm", 0, 100_000, None, ev) == pytest.approx(1.0)
+    assert work_left(task, "dfm", 100_000, 100_000, None, ev) == 0.0
+    # without an evaluation (or a prior), only the steps count
+    assert work_left(task, "dfm", 50_000, 100_000) == fraction_left("dfm", 50_000, 100_000)
+    assert work_left("NoSuchTask-v0", "dfm", 50_000, 100_000, None, ev) == fraction_left(
+        "dfm", 50_000, 100_000
+    )
+
+
+def test_checkpointed_runs_go_first_nearest_to_the_end_first_then_longest_first():
+    from fml.experiment.sweep import run_order
+
+    queue = [("fresh short", False, 10.0), ("started far", True, 500.0),
+             ("fresh long", False, 900.0), ("started near", True, 20.0)]  # fmt: skip
+    order = sorted(queue, key=lambda q: run_order(q[1], q[2]))
+    assert [q[0] for q in order] == ["started near", "started far", "fresh long", "fresh short"]
+
+
+def test_a_sweep_finishes_the_run_nearest_its_end_first(tmp_path):
+    spec = {"tasks": ["CartPole-v1"], "agents": {"random": [{}]}, "seeds": [0, 1, 2],
+            "steps": 300, "store": str(tmp_path / "s")}  # fmt: skip
+    runs = load_sweep(spec).runs
+    for run, step in ((runs[0], 100), (runs[1], 250)):  # the later in file order is nearer its end
+        folder = tmp_path / "s" / ".checkpoints" / run.run_id
+        folder.mkdir(parents=True)
+        (folder / f"checkpoint-{step:010d}.pkl").write_bytes(b"torn")  # a fresh start, warned
+    with pytest.warns(UserWarning, match="bad checkpoint"):
+        report = sweep(spec, n_jobs=1, progress=False)
+    assert report.ran == [runs[1].run_id, runs[0].run_id, runs[2].run_id]
+
+
 def test_agents_filter_keeps_run_ids_and_names_an_unknown_agent():
     from fml.experiment.sweep import only_agents
 

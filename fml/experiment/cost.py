@@ -149,6 +149,27 @@ def fraction_left(agent: str, done_steps: int, steps: int) -> float:
     return max(0.0, 1.0 - (min(done_steps, steps) / steps) ** exponent(agent))
 
 
+def work_left(
+    task: str, agent: str, done_steps: int, steps: int, config: dict | None = None,
+    evaluation: Any = None,
+) -> float:  # fmt: skip
+    """The fraction of a run's cost still ahead after ``done_steps`` of ``steps``, its evaluation
+    priced apart: the training steps by :func:`fraction_left`, and the evaluation points still
+    ahead (those after ``done_steps``) at their share of the run's cost as :func:`prior_parts`
+    prices it. A run near its last step with its last evaluation still to come thus keeps that
+    evaluation's cost (on the Swimmer at 100k about half an hour of one core), where
+    :func:`fraction_left` alone would call it nearly done. Without a prior or an evaluation, the
+    same as :func:`fraction_left`."""
+    train = fraction_left(agent, done_steps, steps)
+    parts = prior_parts(task, agent, steps, config, evaluation)
+    if parts is None or parts[1] <= 0.0:
+        return train
+    train_s, eval_s = parts
+    ahead = evaluation_decisions(task, evaluation, config, after=done_steps)
+    eval_left = eval_s * ahead / evaluation_decisions(task, evaluation, config)
+    return (train_s * train + eval_left) / (train_s + eval_s)
+
+
 @dataclass(frozen=True)
 class Estimate:
     """One run's estimated one-core wall time and where it came from."""
@@ -191,26 +212,53 @@ def episode_limit(task: str) -> int:
         return 1000
 
 
-def evaluation_decisions(task: str, evaluation: Any, config: dict | None = None) -> float:
+def evaluation_decisions(
+    task: str, evaluation: Any, config: dict | None = None, after: int | None = None
+) -> float:
     """Decisions a run's evaluation episodes take at most (every episode to the task's limit):
     ``evaluation.episodes`` at each of ``evaluation.at``, and the swaps at ``swaps_at`` priced
     by :data:`SWAP_PLANS`, ``swaps_episodes`` each (those that do not apply left out: no value,
-    no simulator)."""
+    no simulator); with ``after``, only the points after that training step (those still ahead
+    of a run checkpointed there)."""
     if evaluation is None:
         return 0.0
     from fml.models.simulator import SETTERS
 
     limit = float(episode_limit(task))
-    n = evaluation.episodes * limit * len(evaluation.at)
+    ahead = [a for a in evaluation.at if after is None or a > after]
+    n = evaluation.episodes * limit * len(ahead)
     if evaluation.swaps:
         per_point = limit * (evaluation.swaps_episodes or evaluation.episodes)
         has_value = (config or {}).get("value", "none") != "none"
         swaps = [c for c in evaluation.swaps
                  if not ("simulator" in c and task not in SETTERS)
                  and not (c == "without the value" and not has_value)]  # fmt: skip
-        points = len(evaluation.swaps_at or evaluation.at)
+        points = sum(1 for a in evaluation.swaps_at or evaluation.at if after is None or a > after)
         n += per_point * points * sum(SWAP_PLANS.get(c, 1.0) for c in swaps)
     return n
+
+
+def prior_parts(
+    task: str, agent: str, steps: int, config: dict | None = None, evaluation: Any = None
+) -> tuple[float, float] | None:
+    """A run's one-core seconds by :data:`PRIORS`, in two parts: ``(training, evaluation)``;
+    None where the task has no prior for the agent (a DFM variant uses the faithful agent's,
+    times :func:`settings_factor`). The evaluation's decisions (:func:`evaluation_decisions`,
+    DFM agents only) are priced at the planning share of a training step's cost (the priors' runs
+    had no evaluation episodes)."""
+    base = "dfm" if agent.startswith("dfm") else agent  # dfm_plus: the faithful agent's prior
+    if (task, base) not in PRIORS:
+        return None
+    p = exponent(agent)
+    prior = PRIORS[task, base]
+    training = settings_factor(config, steps) * prior * (steps / PRIOR_STEPS) ** p
+    n_eval = evaluation_decisions(task, evaluation, config) if agent.startswith("dfm") else 0
+    if not n_eval:
+        return training, 0.0
+    fixed = {**(config or {}), "refit": "fixed"}  # a decision's cost, not the refits'
+    per_decision = ((1.0 - FIT_SHARE) * settings_factor(fixed, steps) * prior / PRIOR_STEPS
+                    * (steps / PRIOR_STEPS) ** (p - 1.0))  # fmt: skip
+    return training, n_eval * per_decision
 
 
 def estimate(
@@ -241,17 +289,11 @@ def estimate(
             if e := _from_runs(same, steps, p):
                 return e
     tag = "" if factor == 1.0 else f" x {factor:.1f}"
-    base = "dfm" if agent.startswith("dfm") else agent  # dfm_plus: the faithful agent's prior
-    if (task, base) in PRIORS:
-        seconds = factor * PRIORS[task, base] * (steps / PRIOR_STEPS) ** p
-        n_eval = evaluation_decisions(task, evaluation, config) if agent.startswith("dfm") else 0
-        if n_eval:
-            fixed = {**(config or {}), "refit": "fixed"}  # a decision's cost, not the refits'
-            per_decision = ((1.0 - FIT_SHARE) * settings_factor(fixed, steps) * PRIORS[task, base]
-                            / PRIOR_STEPS * (steps / PRIOR_STEPS) ** (p - 1.0))  # fmt: skip
-            seconds += n_eval * per_decision
+    if (parts := prior_parts(task, agent, steps, config, evaluation)) is not None:
+        if parts[1]:
+            n_eval = evaluation_decisions(task, evaluation, config)
             tag += f" + {n_eval / 1000:.0f}k evaluation decisions"
-        return Estimate(seconds, f"prior{tag}")
+        return Estimate(sum(parts), f"prior{tag}")
     # a variant with neither runs of its own nor a prior: the cell's runs, whatever their settings
     return _from_runs(cell, steps, p, note=", any settings") or Estimate(
         factor * DEFAULT_PER_STEP * steps, f"guess{tag}"

@@ -34,7 +34,7 @@ from tqdm.auto import tqdm
 
 from fml.experiment import checkpoint
 from fml.experiment.config import RunRequest, SweepConfig, load_sweep
-from fml.experiment.cost import estimate, fraction_left, store_index
+from fml.experiment.cost import estimate, store_index, work_left
 from fml.experiment.provenance import cpu_line, git_commit, lock_hash, package_versions
 from fml.experiment.store import ResultsStore
 from fml.experiment.train import empty_episodes, prepare, run
@@ -181,6 +181,14 @@ class _Stop:
         checkpoint.STOP_REQUESTED = False
 
 
+def run_order(started: bool, seconds_left: float) -> tuple[bool, float]:
+    """The sort key of a run in a sweep's queue: the runs with a checkpoint first, the nearest to
+    its end first (what was started is finished, and stored, before anything else: a run a few
+    steps and its last evaluation from the end does not wait behind a long one), then the others
+    longest first (the shortest makespan on several workers). Stable: file order among equals."""
+    return (not started, seconds_left if started else -seconds_left)
+
+
 def pick_next(
     queue: list[tuple[RunRequest, float]], now: float, deadline: float | None, partial: bool
 ) -> int | None:
@@ -268,8 +276,10 @@ def sweep(
 ) -> SweepReport:
     """Run (or resume) the sweep in ``source``; arguments given here win over the file's.
 
-    Runs with a checkpoint continue first, then the others start longest first (by
-    :func:`fml.experiment.cost.estimate`, scaled by what a run's checkpoint has already done). With a ``deadline`` (seconds since the epoch) no run starts
+    Runs with a checkpoint continue first, the nearest to its end first, then the others start
+    longest first (:func:`run_order`; by :func:`fml.experiment.cost.estimate`, times
+    :func:`fml.experiment.cost.work_left` of a run's checkpoint: the training steps and the
+    evaluations still ahead of it). With a ``deadline`` (seconds since the epoch) no run starts
     whose estimate would end after it (``partial``: any run starts until the deadline) and the
     runs still going at the deadline checkpoint and stop (local runs only); not started ones are
     in ``report.left``, stopped ones in ``report.interrupted``. SIGTERM stops the same way, at once.
@@ -319,10 +329,9 @@ def sweep(
             done = checkpoint.latest_step(ck_root / req.run_id)
             if done:
                 started.add(req.run_id)
-            todo.append((req, secs * fraction_left(req.agent, done, req.steps)))
-    # runs with a checkpoint first (finish what was started), then longest first (stable: file
-    # order among equals)
-    todo.sort(key=lambda pair: (pair[0].run_id not in started, -pair[1]))
+            left = work_left(req.task, req.agent, done, req.steps, req.config, req.evaluation)
+            todo.append((req, secs * left))
+    todo.sort(key=lambda pair: run_order(pair[0].run_id in started, pair[1]))
     t0 = time.perf_counter()
     bar = tqdm(total=len(todo), desc=f"sweep {cfg.name}", unit="run", disable=not progress)
     left: list[RunRequest] = []
@@ -391,7 +400,8 @@ def estimate_sweep(
     workers = cfg.n_jobs or os.cpu_count() or 1
     ck_root = Path(cfg.store) / ".checkpoints"
     done = {r.run_id: checkpoint.latest_step(ck_root / r.run_id) for r in todo}
-    left = {r.run_id: fraction_left(r.agent, done[r.run_id], r.steps) for r in todo}
+    left = {r.run_id: work_left(r.task, r.agent, done[r.run_id], r.steps, r.config, r.evaluation)
+            for r in todo}  # fmt: skip
     table = estimate_table(todo, stored, left=left)
     secs = [estimate(r.task, r.agent, r.steps, stored, r.config_hash, r.config,
                      r.evaluation).seconds
