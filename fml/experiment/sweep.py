@@ -329,8 +329,8 @@ def sweep(
             done = checkpoint.latest_step(ck_root / req.run_id)
             if done:
                 started.add(req.run_id)
-            left = work_left(req.task, req.agent, done, req.steps, req.config, req.evaluation)
-            todo.append((req, secs * left))
+            frac = work_left(req.task, req.agent, done, req.steps, req.config, req.evaluation)
+            todo.append((req, secs * frac))
     todo.sort(key=lambda pair: run_order(pair[0].run_id in started, pair[1]))
     t0 = time.perf_counter()
     bar = tqdm(total=len(todo), desc=f"sweep {cfg.name}", unit="run", disable=not progress)
