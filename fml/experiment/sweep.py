@@ -192,8 +192,8 @@ def run_order(started: bool, seconds_left: float) -> tuple[bool, float]:
 def pick_next(
     queue: list[tuple[RunRequest, float]], now: float, deadline: float | None, partial: bool
 ) -> int | None:
-    """The index in ``queue`` (``(request, estimated seconds left)``, longest first) of the next
-    run to start at ``now``: the first whose estimate ends by the ``deadline`` (any run while the
+    """The index in ``queue`` (``(request, estimated seconds left)``, in :func:`run_order`) of
+    the next run to start at ``now``: the first whose estimate ends by the ``deadline`` (any run while the
     deadline is ahead, with ``partial``); None when none may start."""
     if deadline is not None and now >= deadline:
         return None
@@ -213,9 +213,10 @@ def _local(
     todo: list[tuple[RunRequest, float]], n_jobs: int, deadline: float | None, left: list,
     control: RunControl, stop: _Stop, partial: bool = False, claim: Any = None,
 ) -> Iterator[tuple[RunRequest, tuple]]:  # fmt: skip
-    """Run ``(request, estimated seconds left)`` pairs, longest first, ``n_jobs`` at a time; with
-    a ``deadline`` (a ``time.time()``), start only runs whose estimate ends before it (any run,
-    with ``partial``: it checkpoints at the deadline), and put the others in ``left``.
+    """Run ``(request, estimated seconds left)`` pairs in their order (:func:`run_order`),
+    ``n_jobs`` at a time; with a ``deadline`` (a ``time.time()``), start only runs whose estimate
+    ends before it (any run, with ``partial``: it checkpoints at the deadline), and put the
+    others in ``left``.
     ``claim(request)``: False skips the request (another sweep has it)."""
     queue = list(todo)
 
